@@ -1,0 +1,157 @@
+//! Linear-in-parameters forms of the body dynamics.
+//!
+//! Every quantity here is linear in the inertial parameters
+//! `phi = [m, h, I_xx, I_yy, I_zz, I_xy, I_yz, I_zx]`, and these functions
+//! return the matrix (or the transposed product) that multiplies `phi`.
+
+use crate::{Mat6x10, Motion, Vec10};
+
+/// The 6x10 matrix `K(x)` with `I(phi) x = K(x) phi` (the momentum of a body
+/// moving with `x`, as a linear function of `phi`).
+///
+/// With `x = [omega; v]`: the mass column is `[0; v]`, the column of `h_k` is
+/// `[e_k x v; -e_k x omega]`, and the inertia columns hold `omega` in the
+/// pattern of the symmetric product `bar I omega`.
+pub fn inertia_regressor(x: &Motion) -> Mat6x10 {
+    let (w, v) = (&x.ang, &x.lin);
+    #[rustfmt::skip]
+    let k = Mat6x10::from_row_slice(&[
+        // m     h_x    h_y    h_z    Ixx  Iyy  Izz  Ixy  Iyz  Izx
+        0.0,   0.0,   v.z,  -v.y,   w.x, 0.0, 0.0, w.y, 0.0, w.z,
+        0.0,  -v.z,   0.0,   v.x,   0.0, w.y, 0.0, w.x, w.z, 0.0,
+        0.0,   v.y,  -v.x,   0.0,   0.0, 0.0, w.z, 0.0, w.y, w.x,
+        v.x,   0.0,  -w.z,   w.y,   0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        v.y,   w.z,   0.0,  -w.x,   0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        v.z,  -w.y,   w.x,   0.0,   0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ]);
+    k
+}
+
+/// The gradient with respect to `phi` of the bilinear form `x . I(phi) y`,
+/// i.e. `K(y)^T x`:
+///
+/// $$ x^T\mathcal I y = m\,v_x\!\cdot v_y + h\cdot(v_y\times\omega_x + v_x\times\omega_y)
+///    + \omega_x^T \bar I\,\omega_y $$
+#[inline]
+pub fn bilinear_gradient(x: &Motion, y: &Motion) -> Vec10 {
+    let (wx, vx, wy, vy) = (&x.ang, &x.lin, &y.ang, &y.lin);
+    let h = vy.cross(wx) + vx.cross(wy);
+    Vec10::from([
+        vx.dot(vy),
+        h.x,
+        h.y,
+        h.z,
+        wx.x * wy.x,
+        wx.y * wy.y,
+        wx.z * wy.z,
+        wx.x * wy.y + wx.y * wy.x,
+        wx.y * wy.z + wx.z * wy.y,
+        wx.z * wy.x + wx.x * wy.z,
+    ])
+}
+
+/// The body regressor: the 6x10 matrix `A(a, V, w)` with
+///
+/// $$ A(a, V, w)\,\phi = \mathcal I(\phi)\,a + B(\mathcal I(\phi), V)\,w $$
+///
+/// where `B` is the Christoffel-consistent body Coriolis factor
+/// ([`crate::Inertia::coriolis_apply`]). With `w = V` it is the Newton-Euler
+/// regressor of `I a + V x* (I V)` (Atkeson, An and Hollerbach 1986). In
+/// closed form, with `K` from [`inertia_regressor`]:
+///
+/// $$ A = K(a - \tfrac12 V\times w) + \tfrac12\,V\times^* K(w) + \tfrac12\,w\times^* K(V) $$
+pub fn body_regressor(a: &Motion, v: &Motion, w: &Motion) -> Mat6x10 {
+    let mut out = inertia_regressor(&(*a - v.cross(w) * 0.5));
+    let kw = inertia_regressor(w);
+    let kv = inertia_regressor(v);
+    for c in 0..10 {
+        let col_w =
+            crate::Force::new(kw.fixed_view::<3, 1>(0, c).into_owned(), kw.fixed_view::<3, 1>(3, c).into_owned());
+        let col_v =
+            crate::Force::new(kv.fixed_view::<3, 1>(0, c).into_owned(), kv.fixed_view::<3, 1>(3, c).into_owned());
+        let extra = (v.cross_force(&col_w) + w.cross_force(&col_v)) * 0.5;
+        let mut col = out.column_mut(c);
+        col[0] += extra.ang.x;
+        col[1] += extra.ang.y;
+        col[2] += extra.ang.z;
+        col[3] += extra.lin.x;
+        col[4] += extra.lin.y;
+        col[5] += extra.lin.z;
+    }
+    out
+}
+
+/// `A(a, V, w)^T rho` without forming `A` ([`body_regressor`]): the gradient
+/// with respect to `phi` of the power `rho . (I a + B(I, V) w)`. Using
+/// `rho . (V x* f) = -(V x rho) . f`,
+///
+/// $$ A^T\rho = G(\rho, a - \tfrac12 V\times w) - \tfrac12 G(V\times\rho, w) - \tfrac12 G(w\times\rho, V) $$
+///
+/// with `G(x, y)` the [`bilinear_gradient`]. This is the per-link piece of the
+/// adaptation signal `b = Y^T r` (paper eq. 9 and 23).
+#[inline]
+pub fn body_regressor_transpose_apply(a: &Motion, v: &Motion, w: &Motion, rho: &Motion) -> Vec10 {
+    let a_eff = *a - v.cross(w) * 0.5;
+    bilinear_gradient(rho, &a_eff) - (bilinear_gradient(&v.cross(rho), w) + bilinear_gradient(&w.cross(rho), v)) * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::inertia::tests::inertia;
+    use crate::vectors::tests::motion;
+    use crate::{Force, Inertia};
+    use proptest::prelude::*;
+
+    fn force_of(v: nalgebra::Vector6<f64>) -> Force {
+        Force::from_vector(&v)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+
+        #[test]
+        fn inertia_regressor_times_phi_is_momentum(i in inertia(), x in motion(3.0)) {
+            let lhs = force_of(inertia_regressor(&x) * i.to_phi());
+            prop_assert!((lhs - i * x).coord_norm() < 1e-10);
+        }
+
+        #[test]
+        fn bilinear_gradient_is_exact(i in inertia(), x in motion(3.0), y in motion(3.0)) {
+            let lhs = bilinear_gradient(&x, &y).dot(&i.to_phi());
+            prop_assert!((lhs - x.dot(&(i * y))).abs() < 1e-9);
+        }
+
+        #[test]
+        fn body_regressor_times_phi_is_newton_euler(i in inertia(), a in motion(3.0), v in motion(3.0)) {
+            // With w = V: I a + V x* (I V), written out directly.
+            let direct = i * a + v.cross_force(&(i * v));
+            let lhs = force_of(body_regressor(&a, &v, &v) * i.to_phi());
+            prop_assert!((lhs - direct).coord_norm() < 1e-9 * (1.0 + direct.coord_norm()));
+        }
+
+        #[test]
+        fn body_regressor_times_phi_is_slotine_li(i in inertia(), a in motion(3.0), v in motion(3.0), w in motion(3.0)) {
+            let direct = i * a + i.coriolis_apply(&v, &w);
+            let lhs = force_of(body_regressor(&a, &v, &w) * i.to_phi());
+            prop_assert!((lhs - direct).coord_norm() < 1e-9 * (1.0 + direct.coord_norm()));
+        }
+
+        #[test]
+        fn transpose_apply_matches_matrix(a in motion(3.0), v in motion(3.0), w in motion(3.0), rho in motion(3.0)) {
+            let lhs = body_regressor_transpose_apply(&a, &v, &w, &rho);
+            let rhs = body_regressor(&a, &v, &w).transpose() * rho.to_vector();
+            prop_assert!((lhs - rhs).norm() < 1e-10 * (1.0 + rhs.norm()));
+        }
+
+        #[test]
+        fn regressor_columns_are_unit_parameter_forces(a in motion(3.0), v in motion(3.0), w in motion(3.0), k in 0usize..10) {
+            let mut e = Vec10::zeros();
+            e[k] = 1.0;
+            let unit = Inertia::from_phi(&e);
+            let col = body_regressor(&a, &v, &w).column(k).into_owned();
+            let direct = unit * a + unit.coriolis_apply(&v, &w);
+            prop_assert!((force_of(col) - direct).coord_norm() < 1e-10 * (1.0 + direct.coord_norm()));
+        }
+    }
+}
