@@ -1,0 +1,257 @@
+//! Small fixed-size kernels for symmetric 4x4 matrices: Cholesky factor,
+//! solves, inverse, log-determinant and eigen-decomposition. Nothing here
+//! allocates.
+
+use crate::SpdError;
+use nac_spatial::Mat4;
+
+/// The Cholesky factor `L` (lower-triangular, positive diagonal) of a
+/// symmetric positive-definite 4x4 matrix, `A = L L^T`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cholesky4 {
+    l: Mat4,
+}
+
+impl Cholesky4 {
+    /// Factors `a` (only its lower triangle is read). Returns `None` if a
+    /// pivot is not positive (or not finite): `a` is not positive-definite.
+    #[inline]
+    pub fn new(a: &Mat4) -> Option<Self> {
+        let mut l = Mat4::zeros();
+        for j in 0..4 {
+            let mut d = a[(j, j)];
+            for k in 0..j {
+                d -= l[(j, k)] * l[(j, k)];
+            }
+            // Not positive, NaN or infinite: not positive-definite.
+            if d.is_nan() || d <= 0.0 || !d.is_finite() {
+                return None;
+            }
+            let d = d.sqrt();
+            l[(j, j)] = d;
+            let inv = 1.0 / d;
+            for i in (j + 1)..4 {
+                let mut s = a[(i, j)];
+                for k in 0..j {
+                    s -= l[(i, k)] * l[(j, k)];
+                }
+                l[(i, j)] = s * inv;
+            }
+        }
+        Some(Self { l })
+    }
+
+    /// Factors `a`, or explains why it cannot: [`SpdError::NotPositiveDefinite`]
+    /// (with its extreme eigenvalues) or [`SpdError::NonFinite`].
+    pub fn try_new(a: &Mat4, what: &'static str) -> Result<Self, SpdError> {
+        Self::new(a).ok_or_else(|| SpdError::not_pd(what, a))
+    }
+
+    /// The factor `L`.
+    #[inline]
+    pub fn l(&self) -> &Mat4 {
+        &self.l
+    }
+
+    /// `log det A = 2 sum log L_ii`.
+    #[inline]
+    pub fn ln_det(&self) -> f64 {
+        2.0 * (self.l[(0, 0)] * self.l[(1, 1)] * self.l[(2, 2)] * self.l[(3, 3)]).ln()
+    }
+
+    /// `L^-1 B` for a 4x4 `B` (forward substitution on each column).
+    #[inline]
+    pub fn l_solve(&self, b: &Mat4) -> Mat4 {
+        let l = &self.l;
+        let mut x = *b;
+        for c in 0..4 {
+            for i in 0..4 {
+                let mut s = x[(i, c)];
+                for k in 0..i {
+                    s -= l[(i, k)] * x[(k, c)];
+                }
+                x[(i, c)] = s / l[(i, i)];
+            }
+        }
+        x
+    }
+
+    /// `L^-1 B L^-T` for a symmetric `B`: the congruence that whitens `B`
+    /// with respect to `A`.
+    #[inline]
+    pub fn whiten(&self, b: &Mat4) -> Mat4 {
+        let y = self.l_solve(b); // L^-1 B
+        let z = self.l_solve(&y.transpose()); // L^-1 (L^-1 B)^T = L^-1 B^T L^-T
+        (z + z.transpose()) * 0.5
+    }
+
+    /// `A^-1`, symmetric by construction.
+    #[inline]
+    pub fn inverse(&self) -> Mat4 {
+        let linv = self.l_solve(&Mat4::identity());
+        let inv = linv.transpose() * linv;
+        (inv + inv.transpose()) * 0.5
+    }
+
+    /// `A^-1 B`.
+    #[inline]
+    pub fn solve(&self, b: &Mat4) -> Mat4 {
+        let y = self.l_solve(b);
+        // Back substitution with L^T.
+        let l = &self.l;
+        let mut x = y;
+        for c in 0..4 {
+            for i in (0..4).rev() {
+                let mut s = x[(i, c)];
+                for k in (i + 1)..4 {
+                    s -= l[(k, i)] * x[(k, c)];
+                }
+                x[(i, c)] = s / l[(i, i)];
+            }
+        }
+        x
+    }
+}
+
+/// Eigenvalues (ascending) and orthonormal eigenvectors (as columns, in the
+/// same order) of a symmetric 4x4 matrix, by cyclic Jacobi rotations.
+///
+/// Jacobi is accurate to a small multiple of `eps * |A|` in each eigenvalue
+/// and converges quadratically; for 4x4 a handful of sweeps suffice. Only the
+/// lower triangle is assumed symmetric with the upper one.
+pub fn symmetric_eigen4(a: &Mat4) -> ([f64; 4], Mat4) {
+    let mut m = *a;
+    let mut v = Mat4::identity();
+    for _sweep in 0..32 {
+        let mut off = 0.0;
+        for p in 0..4 {
+            for q in (p + 1)..4 {
+                off += m[(p, q)] * m[(p, q)];
+            }
+        }
+        let scale: f64 = (0..4).map(|i| m[(i, i)] * m[(i, i)]).sum::<f64>() + off;
+        if off <= 1e-34 * scale || off == 0.0 {
+            break;
+        }
+        for p in 0..4 {
+            for q in (p + 1)..4 {
+                let apq = m[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (m[(q, q)] - m[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                // m <- J^T m J with the rotation in the (p, q) plane.
+                for k in 0..4 {
+                    let mkp = m[(k, p)];
+                    let mkq = m[(k, q)];
+                    m[(k, p)] = c * mkp - s * mkq;
+                    m[(k, q)] = s * mkp + c * mkq;
+                }
+                for k in 0..4 {
+                    let mpk = m[(p, k)];
+                    let mqk = m[(q, k)];
+                    m[(p, k)] = c * mpk - s * mqk;
+                    m[(q, k)] = s * mpk + c * mqk;
+                }
+                for k in 0..4 {
+                    let vkp = v[(k, p)];
+                    let vkq = v[(k, q)];
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    // Sort ascending, carrying the eigenvectors.
+    let mut idx = [0usize, 1, 2, 3];
+    idx.sort_by(|&i, &j| m[(i, i)].total_cmp(&m[(j, j)]));
+    let mut vals = [0.0; 4];
+    let mut vecs = Mat4::zeros();
+    for (k, &i) in idx.iter().enumerate() {
+        vals[k] = m[(i, i)];
+        vecs.set_column(k, &v.column(i));
+    }
+    (vals, vecs)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Random symmetric positive-definite matrices with condition up to ~1e6.
+    pub(crate) fn spd4() -> impl Strategy<Value = Mat4> {
+        (gl4(), proptest::array::uniform4(-3.0..3.0f64)).prop_map(|(g, logs)| {
+            let q = g.qr().q();
+            let d = Mat4::from_diagonal(&nalgebra::Vector4::from(logs.map(f64::exp)));
+            let m = q * d * q.transpose();
+            (m + m.transpose()) * 0.5
+        })
+    }
+
+    /// Random well-conditioned invertible 4x4 matrices.
+    pub(crate) fn gl4() -> impl Strategy<Value = Mat4> {
+        proptest::array::uniform16(-1.0..1.0f64).prop_map(|a| Mat4::from_row_slice(&a) + Mat4::identity() * 2.5)
+    }
+
+    /// Random symmetric 4x4 matrices.
+    pub(crate) fn sym4() -> impl Strategy<Value = Mat4> {
+        proptest::array::uniform16(-1.0..1.0f64).prop_map(|a| {
+            let m = Mat4::from_row_slice(&a);
+            m + m.transpose()
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(41), ..ProptestConfig::default() })]
+
+        #[test]
+        fn cholesky_reconstructs_and_inverts(a in spd4(), b in sym4()) {
+            let c = Cholesky4::new(&a).unwrap();
+            let scale = a.norm();
+            prop_assert!((c.l() * c.l().transpose() - a).norm() < 1e-13 * scale);
+            let inv = c.inverse();
+            prop_assert!((a * inv - Mat4::identity()).norm() < 1e-8);
+            prop_assert!((a * c.solve(&b) - b).norm() < 1e-8 * (1.0 + b.norm()));
+            let w = c.whiten(&b);
+            prop_assert!((c.l() * w * c.l().transpose() - b).norm() < 1e-9 * (1.0 + b.norm()));
+            prop_assert!((c.ln_det() - a.determinant().ln()).abs() < 1e-9);
+        }
+
+        #[test]
+        fn cholesky_rejects_indefinite(a in spd4(), k in 0usize..4) {
+            let (vals, vecs) = symmetric_eigen4(&a);
+            let v = vecs.column(k).into_owned();
+            // Flip one eigenvalue's sign.
+            let bad = a - v * v.transpose() * (2.0 * vals[k]);
+            prop_assert!(Cholesky4::new(&bad).is_none());
+        }
+
+        #[test]
+        fn jacobi_eigen_decomposes(a in sym4()) {
+            let (vals, vecs) = symmetric_eigen4(&a);
+            let d = Mat4::from_diagonal(&nalgebra::Vector4::from(vals));
+            prop_assert!((vecs * d * vecs.transpose() - a).norm() < 1e-13 * (1.0 + a.norm()));
+            prop_assert!((vecs.transpose() * vecs - Mat4::identity()).norm() < 1e-13);
+            prop_assert!(vals.windows(2).all(|w| w[0] <= w[1]));
+            let reference = nalgebra::SymmetricEigen::new(a).eigenvalues;
+            let mut r: Vec<f64> = reference.iter().copied().collect();
+            r.sort_by(f64::total_cmp);
+            for (x, y) in vals.iter().zip(&r) {
+                prop_assert!((x - y).abs() < 1e-12 * (1.0 + a.norm()));
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_rejects_nan() {
+        let mut a = Mat4::identity();
+        a[(2, 2)] = f64::NAN;
+        assert!(Cholesky4::new(&a).is_none());
+        assert!(matches!(Cholesky4::try_new(&a, "test"), Err(SpdError::NonFinite { what: "test" })));
+    }
+}
