@@ -38,6 +38,7 @@
 //! assert_relative_eq!(h_parent.to_vector(), h_parent2.to_vector(), epsilon = 1e-14);
 //! ```
 
+mod articulated;
 mod coriolis;
 mod inertia;
 mod regressor;
@@ -45,8 +46,11 @@ mod se3;
 mod so3;
 mod vectors;
 
+pub use articulated::ArticulatedInertia;
 pub use inertia::Inertia;
-pub use regressor::{bilinear_gradient, body_regressor, body_regressor_transpose_apply, inertia_regressor};
+pub use regressor::{
+    bilinear_gradient, body_regressor, body_regressor_columns, body_regressor_transpose_apply, inertia_regressor,
+};
 pub use se3::Se3;
 pub use so3::{
     exp_so3, left_jacobian_so3, log_so3, rot_axis_angle, rot_x, rot_y, rot_z, rotation_from_rpy, rpy_from_rotation,

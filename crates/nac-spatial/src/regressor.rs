@@ -4,7 +4,7 @@
 //! `phi = [m, h, I_xx, I_yy, I_zz, I_xy, I_yz, I_zx]`, and these functions
 //! return the matrix (or the transposed product) that multiplies `phi`.
 
-use crate::{Mat6x10, Motion, Vec10};
+use crate::{Force, Mat6x10, Motion, Vec3, Vec10};
 
 /// The 6x10 matrix `K(x)` with `I(phi) x = K(x) phi` (the momentum of a body
 /// moving with `x`, as a linear function of `phi`).
@@ -61,24 +61,39 @@ pub fn bilinear_gradient(x: &Motion, y: &Motion) -> Vec10 {
 ///
 /// $$ A = K(a - \tfrac12 V\times w) + \tfrac12\,V\times^* K(w) + \tfrac12\,w\times^* K(V) $$
 pub fn body_regressor(a: &Motion, v: &Motion, w: &Motion) -> Mat6x10 {
-    let mut out = inertia_regressor(&(*a - v.cross(w) * 0.5));
-    let kw = inertia_regressor(w);
-    let kv = inertia_regressor(v);
-    for c in 0..10 {
-        let col_w =
-            crate::Force::new(kw.fixed_view::<3, 1>(0, c).into_owned(), kw.fixed_view::<3, 1>(3, c).into_owned());
-        let col_v =
-            crate::Force::new(kv.fixed_view::<3, 1>(0, c).into_owned(), kv.fixed_view::<3, 1>(3, c).into_owned());
-        let extra = (v.cross_force(&col_w) + w.cross_force(&col_v)) * 0.5;
-        let mut col = out.column_mut(c);
-        col[0] += extra.ang.x;
-        col[1] += extra.ang.y;
-        col[2] += extra.ang.z;
-        col[3] += extra.lin.x;
-        col[4] += extra.lin.y;
-        col[5] += extra.lin.z;
+    let cols = body_regressor_columns(a, v, w);
+    Mat6x10::from_fn(|r, c| if r < 3 { cols[c].ang[r] } else { cols[c].lin[r - 3] })
+}
+
+/// Column `k` of `K(x)` ([`inertia_regressor`]) as a force vector.
+#[inline(always)]
+fn inertia_regressor_column(x: &Motion, k: usize) -> Force {
+    let (w, l) = (&x.ang, &x.lin);
+    let z = Vec3::zeros();
+    match k {
+        0 => Force::new(z, *l),
+        1 => Force::new(Vec3::new(0.0, -l.z, l.y), Vec3::new(0.0, w.z, -w.y)),
+        2 => Force::new(Vec3::new(l.z, 0.0, -l.x), Vec3::new(-w.z, 0.0, w.x)),
+        3 => Force::new(Vec3::new(-l.y, l.x, 0.0), Vec3::new(w.y, -w.x, 0.0)),
+        4 => Force::new(Vec3::new(w.x, 0.0, 0.0), z),
+        5 => Force::new(Vec3::new(0.0, w.y, 0.0), z),
+        6 => Force::new(Vec3::new(0.0, 0.0, w.z), z),
+        7 => Force::new(Vec3::new(w.y, w.x, 0.0), z),
+        8 => Force::new(Vec3::new(0.0, w.z, w.y), z),
+        _ => Force::new(Vec3::new(w.z, 0.0, w.x), z),
     }
-    out
+}
+
+/// The 10 columns of the body regressor [`body_regressor`] as force
+/// vectors, `A e_k = I(e_k) a + B(I(e_k), V) w`: the form the multibody
+/// regressor propagates. Same closed form as [`body_regressor`].
+#[inline]
+pub fn body_regressor_columns(a: &Motion, v: &Motion, w: &Motion) -> [Force; 10] {
+    let a_eff = *a - v.cross(w) * 0.5;
+    std::array::from_fn(|k| {
+        inertia_regressor_column(&a_eff, k)
+            + (v.cross_force(&inertia_regressor_column(w, k)) + w.cross_force(&inertia_regressor_column(v, k))) * 0.5
+    })
 }
 
 /// `A(a, V, w)^T rho` without forming `A` ([`body_regressor`]): the gradient
@@ -98,9 +113,9 @@ pub fn body_regressor_transpose_apply(a: &Motion, v: &Motion, w: &Motion, rho: &
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Inertia;
     use crate::inertia::tests::inertia;
     use crate::vectors::tests::motion;
-    use crate::{Force, Inertia};
     use proptest::prelude::*;
 
     fn force_of(v: nalgebra::Vector6<f64>) -> Force {
@@ -135,6 +150,12 @@ mod tests {
             let direct = i * a + i.coriolis_apply(&v, &w);
             let lhs = force_of(body_regressor(&a, &v, &w) * i.to_phi());
             prop_assert!((lhs - direct).coord_norm() < 1e-9 * (1.0 + direct.coord_norm()));
+        }
+
+        #[test]
+        fn columns_match_the_matrix_regressor(x in motion(3.0), k in 0usize..10) {
+            let col = inertia_regressor(&x).column(k).into_owned();
+            prop_assert!((force_of(col) - inertia_regressor_column(&x, k)).coord_norm() < 1e-15);
         }
 
         #[test]

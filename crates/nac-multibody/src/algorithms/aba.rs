@@ -1,0 +1,122 @@
+//! Forward dynamics: the articulated-body algorithm, and CRBA + Cholesky.
+
+use super::{base_acceleration, update_placements};
+use crate::error::{DynamicsError, check_len};
+use crate::{Data, Model};
+use faer::MatMut;
+use faer::dyn_stack::MemStack;
+use nac_spatial::ArticulatedInertia;
+
+/// Forward dynamics `qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))` by the
+/// articulated-body algorithm (RBDA table 7.1). O(n).
+///
+/// # Errors
+/// [`DynamicsError::Dimension`] if an input has the wrong length;
+/// [`DynamicsError::SingularArticulatedInertia`] if a joint's articulated
+/// inertia `S^T I^A S` is not positive (inconsistent parameters).
+pub fn aba<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    let n = model.nv();
+    check_len("q", q, n)?;
+    check_len("qd", qd, n)?;
+    check_len("tau", tau, n)?;
+    update_placements(model, data, q);
+    // Pass 1: velocities, velocity-product accelerations, bias forces.
+    for i in 0..n {
+        let s = model.motion_subspace(i);
+        let vj = *s * qd[i];
+        let v = match model.parent(i) {
+            Some(p) => data.x_parent[i].inv_act_motion(&data.v[p]) + vj,
+            None => vj,
+        };
+        data.v[i] = v;
+        data.c[i] = v.cross(&vj);
+        let inertia = model.inertia(i);
+        data.ia[i] = ArticulatedInertia::from(inertia);
+        data.pa[i] = v.cross_force(&inertia.apply(&v));
+    }
+    // Pass 2: articulated inertias and bias forces, inwards.
+    for i in (0..n).rev() {
+        let s = model.motion_subspace(i);
+        let u = data.ia[i].apply(s);
+        let d = s.dot(&u);
+        if d.is_nan() || d <= 0.0 {
+            return Err(DynamicsError::SingularArticulatedInertia { index: i, value: d });
+        }
+        let uu = tau[i] - s.dot(&data.pa[i]);
+        data.u[i] = u;
+        data.d[i] = d;
+        data.uu[i] = uu;
+        if let Some(p) = model.parent(i) {
+            let ia = data.ia[i].sub_outer(&u, d);
+            let pa = data.pa[i] + ia.apply(&data.c[i]) + u * (uu / d);
+            let x = &data.x_parent[i];
+            let moved = ia.transformed(x);
+            let pmoved = x.act_force(&pa);
+            data.ia[p] += moved;
+            data.pa[p] += pmoved;
+        }
+    }
+    // Pass 3: accelerations, outwards.
+    let a0 = base_acceleration(model);
+    for i in 0..n {
+        let s = model.motion_subspace(i);
+        let ap = match model.parent(i) {
+            Some(p) => data.x_parent[i].inv_act_motion(&data.a[p]),
+            None => data.x_parent[i].inv_act_motion(&a0),
+        };
+        let a = ap + data.c[i];
+        let qdd = (data.uu[i] - data.u[i].dot(&a)) / data.d[i];
+        data.qdd[i] = qdd;
+        data.a[i] = a + *s * qdd;
+    }
+    Ok(&data.qdd)
+}
+
+/// Forward dynamics by the mass matrix: CRBA for `M(q)`, RNEA for the bias
+/// `C qd + g`, then a Cholesky solve (faer, in place, no allocation). O(n^3)
+/// but simple; kept as an independent check of [`aba`] and for comparison.
+///
+/// # Errors
+/// [`DynamicsError::Dimension`] if an input has the wrong length;
+/// [`DynamicsError::SingularMassMatrix`] if `M(q)` is not positive-definite.
+pub fn forward_dynamics_crba<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<&'d [f64], DynamicsError> {
+    let n = model.nv();
+    check_len("tau", tau, n)?;
+    super::rnea::nonlinear_effects(model, data, q, qd)?;
+    for i in 0..n {
+        data.qdd[i] = tau[i] - data.tau[i];
+    }
+    super::crba::crba(model, data, q)?;
+    data.chol.copy_from(&data.mass);
+    let l = MatMut::from_column_major_slice_mut(data.chol.as_mut_slice(), n, n);
+    let stack = MemStack::new(&mut data.chol_buf);
+    faer::linalg::cholesky::llt::factor::cholesky_in_place(
+        l,
+        Default::default(),
+        faer::Par::Seq,
+        stack,
+        Default::default(),
+    )
+    .map_err(|e| match e {
+        faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+            DynamicsError::SingularMassMatrix { index }
+        }
+    })?;
+    let l = faer::MatRef::from_column_major_slice(data.chol.as_slice(), n, n);
+    let rhs = MatMut::from_column_major_slice_mut(data.qdd.as_mut_slice(), n, 1);
+    let stack = MemStack::new(&mut data.chol_buf);
+    faer::linalg::cholesky::llt::solve::solve_in_place(l, rhs, faer::Par::Seq, stack);
+    Ok(&data.qdd)
+}

@@ -1,0 +1,150 @@
+//! The preallocated workspace of the dynamics algorithms.
+
+use crate::Model;
+use faer::dyn_stack::{MemBuffer, StackReq};
+use nac_spatial::{ArticulatedInertia, Force, Inertia, Mat6, Motion, Se3};
+use nalgebra::{DMatrix, Matrix6xX};
+
+/// All scratch buffers and outputs of the algorithms for one [`Model`]
+/// (Pinocchio's `Data`). Built once with [`Data::new`]; the algorithms take
+/// `(&Model, &mut Data, inputs)` and allocate nothing.
+///
+/// A `Data` fits every model with the same number of joints (for example a
+/// clone of the model holding estimated parameters).
+pub struct Data {
+    pub(crate) n: usize,
+    /// Pose of body i in its parent's frame.
+    pub(crate) x_parent: Vec<Se3>,
+    /// Pose of body i in the base frame.
+    pub(crate) x_world: Vec<Se3>,
+    /// Body velocities (body frame).
+    pub(crate) v: Vec<Motion>,
+    /// Slotine-Li reference velocities (body frame).
+    pub(crate) w: Vec<Motion>,
+    /// Accelerations (body frame; include minus gravity).
+    pub(crate) a: Vec<Motion>,
+    /// Slotine-Li "r" velocities for the adjoint pass.
+    pub(crate) rho: Vec<Motion>,
+    /// Forces transmitted by joints (body frame).
+    pub(crate) f: Vec<Force>,
+    pub(crate) tau: Vec<f64>,
+    pub(crate) qdd: Vec<f64>,
+    pub(crate) scratch: Vec<f64>,
+    // Articulated-body algorithm.
+    pub(crate) ia: Vec<ArticulatedInertia>,
+    pub(crate) pa: Vec<Force>,
+    pub(crate) u: Vec<Force>,
+    pub(crate) d: Vec<f64>,
+    pub(crate) uu: Vec<f64>,
+    pub(crate) c: Vec<Motion>,
+    // Composite inertias (CRBA, Coriolis).
+    pub(crate) ic: Vec<Inertia>,
+    pub(crate) bc: Vec<Mat6>,
+    pub(crate) s_world: Vec<Motion>,
+    pub(crate) sdot_world: Vec<Motion>,
+    pub(crate) mass: DMatrix<f64>,
+    pub(crate) coriolis: DMatrix<f64>,
+    pub(crate) regressor: DMatrix<f64>,
+    pub(crate) jacobian: Matrix6xX<f64>,
+    // Cholesky of the mass matrix (faer, in place).
+    pub(crate) chol: DMatrix<f64>,
+    pub(crate) chol_buf: MemBuffer,
+}
+
+impl std::fmt::Debug for Data {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Data")
+            .field("nv", &self.n)
+            .field("tau", &self.tau)
+            .field("qdd", &self.qdd)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Data {
+    /// The workspace for `model`. Allocates everything the algorithms need.
+    pub fn new(model: &Model) -> Self {
+        let n = model.nv();
+        let req: StackReq = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
+            n,
+            faer::Par::Seq,
+            Default::default(),
+        );
+        Self {
+            n,
+            x_parent: vec![Se3::identity(); n],
+            x_world: vec![Se3::identity(); n],
+            v: vec![Motion::zero(); n],
+            w: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            rho: vec![Motion::zero(); n],
+            f: vec![Force::zero(); n],
+            tau: vec![0.0; n],
+            qdd: vec![0.0; n],
+            scratch: vec![0.0; n],
+            ia: vec![ArticulatedInertia::zero(); n],
+            pa: vec![Force::zero(); n],
+            u: vec![Force::zero(); n],
+            d: vec![0.0; n],
+            uu: vec![0.0; n],
+            c: vec![Motion::zero(); n],
+            ic: vec![Inertia::zero(); n],
+            bc: vec![Mat6::zeros(); n],
+            s_world: vec![Motion::zero(); n],
+            sdot_world: vec![Motion::zero(); n],
+            mass: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            regressor: DMatrix::zeros(n, 10 * n),
+            jacobian: Matrix6xX::zeros(n),
+            chol: DMatrix::zeros(n, n),
+            chol_buf: MemBuffer::new(req),
+        }
+    }
+
+    /// Number of joints this workspace is sized for.
+    pub fn nv(&self) -> usize {
+        self.n
+    }
+
+    /// The joint torques of the last inverse-dynamics call.
+    pub fn tau(&self) -> &[f64] {
+        &self.tau
+    }
+
+    /// The joint accelerations of the last forward-dynamics call.
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd
+    }
+
+    /// The mass matrix of the last [`crate::crba`] call (full, symmetric).
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
+    /// The Coriolis matrix of the last [`crate::coriolis_matrix`] call.
+    pub fn coriolis_matrix(&self) -> &DMatrix<f64> {
+        &self.coriolis
+    }
+
+    /// The `n x 10n` regressor of the last regressor call.
+    pub fn regressor(&self) -> &DMatrix<f64> {
+        &self.regressor
+    }
+
+    /// The `6 x n` Jacobian of the last [`crate::frame_jacobian`] call.
+    pub fn jacobian(&self) -> &Matrix6xX<f64> {
+        &self.jacobian
+    }
+
+    /// The pose of body `i` in the base frame, after any algorithm that
+    /// runs the kinematics (all of them).
+    pub fn body_pose(&self, i: usize) -> &Se3 {
+        &self.x_world[i]
+    }
+
+    /// The spatial velocity of body `i` in its own frame, after an algorithm
+    /// that takes velocities.
+    pub fn body_velocity(&self, i: usize) -> &Motion {
+        &self.v[i]
+    }
+}

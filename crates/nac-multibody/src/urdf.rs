@@ -1,0 +1,228 @@
+//! Loading a [`Model`] from URDF (with urdf-rs). This is the only module of
+//! the workspace's core crates that reads files.
+//!
+//! Conventions handled here (several libraries have shipped bugs on them):
+//! - `<inertial><origin xyz rpy>`: the centre of mass is at `xyz` in the link
+//!   frame and the `<inertia>` is about the centre of mass in the frame
+//!   rotated by `rpy`. The link's `phi` (inertia about the link origin, in
+//!   link axes) is `f^-1(T f(phi_C) T^T)` with `T` the pose `(xyz, rpy)`.
+//! - A missing `<inertial>` reads as mass 0 in urdf-rs; a moving body whose
+//!   inertia is then entirely zero is reported ([`ModelError::MissingInertia`]).
+//! - A missing `<axis>` is `(1, 0, 0)` (the URDF default); axes are normalised.
+//! - Links attached by `fixed` joints are merged into their parent body, their
+//!   inertias added with `T P T^T`, and kept as named [`crate::Frame`]s.
+//! - Trees with branches load; every link must be reachable from one root.
+
+use crate::error::ModelError;
+use crate::joint::{JointKind, JointLimits};
+use crate::model::{Model, ModelBuilder};
+use nac_spatial::{Se3, Vec3, Vec10};
+use nac_spd::transform_params;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Options of the URDF loader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UrdfOptions {
+    /// Refuse links whose (merged) inertia is not physically consistent.
+    /// Many shipped models are slightly inconsistent; set `false` to load
+    /// them anyway. Default `true`.
+    pub check_consistency: bool,
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        Self { check_consistency: true }
+    }
+}
+
+impl Model {
+    /// Loads a model from a URDF file with the default [`UrdfOptions`].
+    ///
+    /// # Errors
+    /// A [`ModelError`] naming the file and the link or joint at fault.
+    pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model, ModelError> {
+        Self::from_urdf_file_with(path, &UrdfOptions::default())
+    }
+
+    /// Loads a model from a URDF file.
+    ///
+    /// # Errors
+    /// A [`ModelError`] naming the file and the link or joint at fault.
+    pub fn from_urdf_file_with(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Model, ModelError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ModelError::Unreadable { path: path.to_path_buf(), source })?;
+        parse(&text, &path.display().to_string(), options)
+    }
+
+    /// Loads a model from URDF text (named `<string>` in errors).
+    ///
+    /// # Errors
+    /// A [`ModelError`] naming the link or joint at fault.
+    pub fn from_urdf_str(text: &str, options: &UrdfOptions) -> Result<Model, ModelError> {
+        parse(text, "<string>", options)
+    }
+}
+
+fn vec3(v: &urdf_rs::Vec3) -> Vec3 {
+    Vec3::new(v.0[0], v.0[1], v.0[2])
+}
+
+fn pose(p: &urdf_rs::Pose) -> Se3 {
+    Se3::from_xyz_rpy(vec3(&p.xyz), vec3(&p.rpy))
+}
+
+fn finite_pose(p: &urdf_rs::Pose) -> bool {
+    p.xyz.0.iter().chain(p.rpy.0.iter()).all(|x| x.is_finite())
+}
+
+/// `phi` of a URDF `<inertial>`, about the link origin in link axes.
+fn link_params(inertial: &urdf_rs::Inertial) -> Vec10 {
+    let i = &inertial.inertia;
+    let m = inertial.mass.value;
+    // Parameters about the centre of mass, in the inertial frame.
+    let phi_c = Vec10::from([m, 0.0, 0.0, 0.0, i.ixx, i.iyy, i.izz, i.ixy, i.iyz, i.ixz]);
+    transform_params(&pose(&inertial.origin), &phi_c)
+}
+
+fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, ModelError> {
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| ModelError::Parse { origin: origin.to_string(), message: e.to_string() })?;
+    let o = || origin.to_string();
+
+    // Names.
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    for (k, l) in robot.links.iter().enumerate() {
+        if link_index.insert(l.name.as_str(), k).is_some() {
+            return Err(ModelError::DuplicateName { origin: o(), kind: "link", name: l.name.clone() });
+        }
+    }
+    let mut joint_names: HashMap<&str, ()> = HashMap::new();
+    for j in &robot.joints {
+        if joint_names.insert(j.name.as_str(), ()).is_some() {
+            return Err(ModelError::DuplicateName { origin: o(), kind: "joint", name: j.name.clone() });
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(ModelError::Empty { origin: o() });
+    }
+
+    // Parent joint of each link; children of each link, in file order.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (k, j) in robot.joints.iter().enumerate() {
+        let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| ModelError::UnknownLink {
+            origin: o(),
+            joint: j.name.clone(),
+            link: j.parent.link.clone(),
+        })?;
+        let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| ModelError::UnknownLink {
+            origin: o(),
+            joint: j.name.clone(),
+            link: j.child.link.clone(),
+        })?;
+        if let Some(prev) = parent_joint[c] {
+            return Err(ModelError::Loop {
+                origin: o(),
+                link: j.child.link.clone(),
+                problem: format!(
+                    "is the child of two joints, `{}` and `{}` (a closed loop; only trees are supported)",
+                    robot.joints[prev].name, j.name
+                ),
+            });
+        }
+        parent_joint[c] = Some(k);
+        children[p].push(k);
+        match j.joint_type {
+            urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+            | urdf_rs::JointType::Fixed => {}
+            ref other => {
+                return Err(ModelError::UnsupportedJoint {
+                    origin: o(),
+                    joint: j.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                });
+            }
+        }
+        if !finite_pose(&j.origin) {
+            return Err(ModelError::NonFinite { origin: o(), what: "joint origin", name: j.name.clone() });
+        }
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&k| parent_joint[k].is_none()).collect();
+    if roots.len() != 1 {
+        return Err(ModelError::Roots {
+            origin: o(),
+            roots: roots.iter().map(|&k| robot.links[k].name.clone()).collect(),
+        });
+    }
+    let root = roots[0];
+
+    // Depth-first from the root: parents before children.
+    let mut builder = ModelBuilder::new(robot.name.clone()).origin(origin).base_name(robot.links[root].name.clone());
+    // For each link: the body it is rigidly part of, and its pose in that body.
+    let mut anchor: Vec<Option<(Option<usize>, Se3)>> = vec![None; robot.links.len()];
+    anchor[root] = Some((None, Se3::identity()));
+    let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
+    let mut visited = 1usize;
+    while let Some(k) = stack.pop() {
+        let j = &robot.joints[k];
+        let p = link_index[j.parent.link.as_str()];
+        let c = link_index[j.child.link.as_str()];
+        let (body, at) = anchor[p].expect("parents are visited first");
+        let placement = at * pose(&j.origin);
+        let link = &robot.links[c];
+        let inertial = &link.inertial;
+        let inertia_values = [
+            inertial.mass.value,
+            inertial.inertia.ixx,
+            inertial.inertia.ixy,
+            inertial.inertia.ixz,
+            inertial.inertia.iyy,
+            inertial.inertia.iyz,
+            inertial.inertia.izz,
+        ];
+        if !inertia_values.iter().all(|x| x.is_finite()) || !finite_pose(&inertial.origin) {
+            return Err(ModelError::NonFinite { origin: o(), what: "inertial", name: link.name.clone() });
+        }
+        let phi = link_params(inertial);
+        visited += 1;
+        match j.joint_type {
+            urdf_rs::JointType::Fixed => {
+                builder.add_frame(link.name.clone(), body, placement)?;
+                if let Some(b) = body {
+                    builder.add_params(b, &transform_params(&placement, &phi));
+                }
+                anchor[c] = Some((body, placement));
+            }
+            ref t => {
+                let (kind, limits) = match t {
+                    urdf_rs::JointType::Prismatic => (JointKind::Prismatic, limits_of(&j.limit, false)),
+                    urdf_rs::JointType::Continuous => (JointKind::Revolute, limits_of(&j.limit, true)),
+                    _ => (JointKind::Revolute, limits_of(&j.limit, false)),
+                };
+                let axis = vec3(&j.axis.xyz);
+                let index =
+                    builder.add_body(link.name.clone(), body, j.name.clone(), kind, axis, placement, limits, phi)?;
+                anchor[c] = Some((Some(index), Se3::identity()));
+            }
+        }
+        stack.extend(children[c].iter().rev().copied());
+    }
+    if visited != robot.links.len() {
+        let lost = (0..robot.links.len()).find(|&k| anchor[k].is_none()).expect("some link was not visited");
+        return Err(ModelError::Loop {
+            origin: o(),
+            link: robot.links[lost].name.clone(),
+            problem: format!("is not reachable from the root `{}`: its joints form a cycle", robot.links[root].name),
+        });
+    }
+    builder.build(options.check_consistency)
+}
+
+fn limits_of(l: &urdf_rs::JointLimit, continuous: bool) -> JointLimits {
+    let (lower, upper) = if continuous { (f64::NEG_INFINITY, f64::INFINITY) } else { (l.lower, l.upper) };
+    JointLimits { lower, upper, velocity: l.velocity, effort: l.effort }
+}
