@@ -17,6 +17,7 @@
 //! | Coriolis matrix (Christoffel-consistent) | [`coriolis_matrix`] | O(n^2) |
 //! | forward dynamics (ABA) | [`aba`] | O(n) |
 //! | forward dynamics (CRBA + Cholesky) | [`forward_dynamics_crba`] | O(n^3) |
+//! | solve `M(q) x = y` | [`mass_matrix_solve`] | O(n^3) |
 //! | energy | [`kinetic_energy`], [`potential_energy`] | O(n) |
 //!
 //! # Example
@@ -47,6 +48,7 @@ pub use algorithms::coriolis::coriolis_matrix;
 pub use algorithms::crba::crba;
 pub use algorithms::energy::{kinetic_energy, potential_energy};
 pub use algorithms::kinematics::{ReferenceFrame, forward_kinematics, frame_jacobian, frame_pose};
+pub use algorithms::mass_solve::mass_matrix_solve;
 pub use algorithms::regressor::{regressor, slotine_li_regressor};
 pub use algorithms::rnea::{gravity_torques, nonlinear_effects, rnea};
 pub use algorithms::slotine_li::{slotine_li, slotine_li_with_adjoint};

@@ -53,7 +53,7 @@ pub use metric::{
     natural_gradient_params, pullback_metric,
 };
 pub use shapes::Shape;
-pub use spd4::{Cholesky4, symmetric_eigen4};
+pub use spd4::{Cholesky4, expm4, symmetric_eigen4};
 
 pub use nac_spatial::{Mat4, Vec10};
 

@@ -113,6 +113,57 @@ impl Cholesky4 {
     }
 }
 
+/// The matrix exponential of a 4x4 matrix, by scaling and squaring with a
+/// diagonal Pade approximant of degree 3, 5, 7 or 9 (Higham, "The scaling and
+/// squaring method for the matrix exponential revisited", SIAM J. Matrix
+/// Anal. Appl. 26(4), 2005, with his thresholds `theta_m` on the 1-norm for
+/// double precision). Used by the exponential retraction of the natural law,
+/// where the argument is usually small and degree 3 or 5 suffices.
+pub fn expm4(a: &Mat4) -> Mat4 {
+    const THETA: [f64; 4] = [1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932e-1, 2.097847961257068];
+    const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
+    const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
+    const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
+    const B9: [f64; 10] =
+        [17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0, 3960.0, 90.0, 1.0];
+    let norm1 = (0..4).map(|c| a.column(c).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return Mat4::from_element(f64::NAN);
+    }
+    let (coeffs, squarings): (&[f64], i32) = if norm1 <= THETA[0] {
+        (&B3, 0)
+    } else if norm1 <= THETA[1] {
+        (&B5, 0)
+    } else if norm1 <= THETA[2] {
+        (&B7, 0)
+    } else if norm1 <= THETA[3] {
+        (&B9, 0)
+    } else {
+        (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
+    };
+    let x = a * 2f64.powi(-squarings);
+    let x2 = x * x;
+    // U = x * sum_k b_(2k+1) x^(2k), V = sum_k b_(2k) x^(2k).
+    let mut u_even = Mat4::identity() * coeffs[1];
+    let mut v = Mat4::identity() * coeffs[0];
+    let mut power = Mat4::identity();
+    let mut k = 2;
+    while k < coeffs.len() {
+        power *= x2;
+        v += power * coeffs[k];
+        if k + 1 < coeffs.len() {
+            u_even += power * coeffs[k + 1];
+        }
+        k += 2;
+    }
+    let u = x * u_even;
+    let mut r = (v - u).lu().solve(&(v + u)).unwrap_or_else(|| Mat4::from_element(f64::NAN));
+    for _ in 0..squarings {
+        r = r * r;
+    }
+    r
+}
+
 /// Eigenvalues (ascending) and orthonormal eigenvectors (as columns, in the
 /// same order) of a symmetric 4x4 matrix, by cyclic Jacobi rotations.
 ///
@@ -245,6 +296,41 @@ pub(crate) mod tests {
                 prop_assert!((x - y).abs() < 1e-12 * (1.0 + a.norm()));
             }
         }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(42), ..ProptestConfig::default() })]
+
+        #[test]
+        fn expm_matches_eigen_exponential(s in sym4(), scale in -12.0..3.0f64) {
+            // Symmetric arguments with norms from 1e-5 to about 100.
+            let a = s * 2f64.powf(scale);
+            let (vals, vecs) = symmetric_eigen4(&a);
+            let d = Mat4::from_diagonal(&nalgebra::Vector4::from(vals.map(f64::exp)));
+            let reference = vecs * d * vecs.transpose();
+            let ours = expm4(&a);
+            prop_assert!((ours - reference).norm() < 1e-12 * reference.norm(), "{} vs {}", ours, reference);
+        }
+
+        #[test]
+        fn expm_of_general_matrices_obeys_exp_of_sum(a in gl4(), t in 0.01..1.0f64) {
+            // exp(tA) exp(tA) = exp(2tA) for any A.
+            let a = (a - Mat4::identity() * 2.5) * t;
+            let lhs = expm4(&a) * expm4(&a);
+            let rhs = expm4(&(a * 2.0));
+            prop_assert!((lhs - rhs).norm() < 1e-12 * rhs.norm());
+        }
+    }
+
+    #[test]
+    fn expm_special_cases() {
+        assert_eq!(expm4(&Mat4::zeros()), Mat4::identity());
+        let d = Mat4::from_diagonal(&nalgebra::Vector4::new(1.0, -2.0, 0.5, 30.0));
+        let e = expm4(&d);
+        for (k, x) in [1.0f64, -2.0, 0.5, 30.0].iter().enumerate() {
+            assert!((e[(k, k)] - x.exp()).abs() < 1e-13 * x.exp());
+        }
+        assert!(expm4(&Mat4::from_element(f64::INFINITY)).iter().all(|x| x.is_nan()));
     }
 
     #[test]

@@ -18,7 +18,7 @@
 //! metric applied to the natural-gradient velocity `-h P B P`: a geodesic
 //! step. All three agree to first order in `h`.
 
-use crate::spd4::{Cholesky4, symmetric_eigen4};
+use crate::spd4::{Cholesky4, expm4};
 use crate::{Mat4, SpdError};
 
 /// Which discrete step of the natural law to take.
@@ -92,10 +92,12 @@ pub fn exact_inverse_step(p: &Mat4, b: &Mat4, h: f64) -> Result<Mat4, SpdError> 
 }
 
 /// The exponential retraction `P^1/2 expm(-h P^1/2 B P^1/2) P^1/2`, computed
-/// as `L expm(-h L^T B L) L^T` with the eigen-decomposition of the
-/// symmetric 4x4 `L^T B L`, and assembled as `W W^T` so that the result is
-/// positive-definite by construction. In floating point the smallest
-/// eigenvalue underflows only when `h lambda_max(L^T B L)` exceeds about 700.
+/// as `W W^T` with `W = L expm(-h L^T B L / 2)` and `P = L L^T` (the Cholesky
+/// factor gives the same matrix as the symmetric square root). As a product
+/// `W W^T` with `W` invertible, the result is positive-definite by
+/// construction; in floating point its smallest eigenvalue underflows only
+/// when `h lambda_max(L^T B L)` exceeds about 700. The exponential is the
+/// scaling-and-squaring Pade approximant [`crate::expm4`].
 ///
 /// # Errors
 /// [`SpdError::NotPositiveDefinite`] if `P` is not positive-definite.
@@ -103,13 +105,7 @@ pub fn retraction_step(p: &Mat4, b: &Mat4, h: f64) -> Result<Mat4, SpdError> {
     let c = Cholesky4::try_new(p, "P before the step")?;
     let l = c.l();
     let s = symmetrize(&(l.transpose() * b * l));
-    let (vals, vecs) = symmetric_eigen4(&s);
-    let lv = l * vecs;
-    let mut w = lv;
-    for k in 0..4 {
-        let scale = (-0.5 * h * vals[k]).exp();
-        w.column_mut(k).scale_mut(scale);
-    }
+    let w = l * expm4(&(s * (-0.5 * h)));
     Ok(symmetrize(&(w * w.transpose())))
 }
 

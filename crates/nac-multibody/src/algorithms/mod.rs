@@ -6,6 +6,7 @@ pub(crate) mod coriolis;
 pub(crate) mod crba;
 pub(crate) mod energy;
 pub(crate) mod kinematics;
+pub(crate) mod mass_solve;
 pub(crate) mod regressor;
 pub(crate) mod rnea;
 pub(crate) mod slotine_li;

@@ -1,0 +1,65 @@
+//! Benchmarks of one 1 kHz control-and-adaptation tick on the WAM per law,
+//! and of whole simulated trials (`cargo bench -p nac-control`).
+
+use divan::black_box;
+use nac_control::{
+    Adaptation, AdaptationLaw, AdaptiveController, ControlLaw, Desired, Integrator, NaturalStep, Plant, Reference,
+    SimConfig, simulate,
+};
+use nac_multibody::Model;
+
+fn main() {
+    divan::main();
+}
+
+fn wam() -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf");
+    Model::from_urdf_file(path).expect("bundled WAM loads")
+}
+
+/// The WAM with every parameter scaled by 1.1 (a consistent estimate).
+fn estimate() -> Model {
+    let mut m = wam();
+    let p: Vec<f64> = m.params().iter().map(|x| x * 1.1).collect();
+    m.set_params(&p).unwrap();
+    m
+}
+
+const LAWS: [AdaptationLaw; 6] = [
+    AdaptationLaw::NoAdaptation,
+    AdaptationLaw::Euclidean,
+    AdaptationLaw::ConstPullback,
+    AdaptationLaw::Natural(NaturalStep::Euler),
+    AdaptationLaw::Natural(NaturalStep::ExactInverse),
+    AdaptationLaw::Natural(NaturalStep::Retraction),
+];
+
+fn controller(law: AdaptationLaw) -> AdaptiveController {
+    let est = estimate();
+    let links: Vec<usize> = (0..7).collect();
+    let adaptation = Adaptation::new(law, law.paper_inv_gamma(), &est, &links).unwrap();
+    AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap()
+}
+
+#[divan::bench(args = LAWS.map(|l| l.name()))]
+fn control_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
+    let mut c = controller(AdaptationLaw::from_name(name).unwrap());
+    let reference = Reference::uniform(7, 0.8, 5.0, 4);
+    let mut desired = Desired::zeros(7);
+    reference.eval(1.234, &mut desired);
+    let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
+    let qdd = vec![0.0; 7];
+    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+}
+
+#[divan::bench(args = [Integrator::SemiImplicitEuler, Integrator::Rk4].map(|i| i.name()), sample_count = 3, sample_size = 1)]
+fn trial_20s_natural(bencher: divan::Bencher<'_, '_>, integrator: &str) {
+    let integrator = Integrator::from_name(integrator).unwrap();
+    bencher.bench_local(|| {
+        let mut c = controller(AdaptationLaw::Natural(NaturalStep::Euler));
+        let mut plant = Plant::new(wam(), integrator);
+        let cfg = SimConfig { integrator, ..SimConfig::default() };
+        simulate(&mut plant, &mut c, &Reference::uniform(7, 0.8, 5.0, 4), &cfg).unwrap().metrics.rms_deg
+    });
+}

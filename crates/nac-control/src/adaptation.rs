@@ -1,0 +1,282 @@
+//! The four adaptation laws of the paper (sec. V), driven by the signal
+//! `b` of eq. 23, for any subset of links, in discrete time.
+//!
+//! | law | continuous form | `V_p` (parameter part of the Lyapunov function) |
+//! |---|---|---|
+//! | No-adaptation | `dPhi_hat/dt = 0` | - |
+//! | Euclidean | `dPhi_hat/dt = -(1/gamma) b` | `gamma/2 |Phi_tilde|^2` |
+//! | Const. pullback | `dPhi_hat/dt = -(1/gamma) G(Phi_hat(0))^-1 b` | `gamma/2 Phi_tilde^T G(Phi_hat(0)) Phi_tilde` |
+//! | Natural (eq. 27) | `dP_i/dt = -(1/gamma) P_i B_i P_i`, `B_i = f^*(b_i)` | `gamma sum_i D(P_i || P_hat_i)` (eq. 25) |
+//!
+//! `G` is the pullback of `tr(P^-1 X P^-1 Y)` (see `nac-spd`), so
+//! `G(phi)^-1 b = f^-1(P f^*(b) P)` and the natural law's vector form is
+//! eq. 28 exactly. Each law takes one scalar gain `1/gamma`; the paper's
+//! values are [`AdaptationLaw::paper_inv_gamma`].
+
+use crate::ControlError;
+use nac_multibody::Model;
+use nac_spd::update::NaturalStep;
+use nac_spd::{Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia};
+
+/// Which adaptation law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AdaptationLaw {
+    /// `Phi_hat` constant: a plain passivity-based tracking controller.
+    NoAdaptation,
+    /// Gradient law with `Gamma = gamma 1` (paper eq. 9).
+    Euclidean,
+    /// Gradient law with the constant metric `Gamma = gamma G(Phi_hat(0))`.
+    ConstPullback,
+    /// The natural law (eq. 27), with the chosen discrete step.
+    Natural(NaturalStep),
+}
+
+impl AdaptationLaw {
+    /// The four laws of the paper, with the natural law stepped by explicit
+    /// Euler as in the paper.
+    pub const PAPER: [AdaptationLaw; 4] = [
+        AdaptationLaw::NoAdaptation,
+        AdaptationLaw::Euclidean,
+        AdaptationLaw::ConstPullback,
+        AdaptationLaw::Natural(NaturalStep::Euler),
+    ];
+
+    /// The paper's gains (sec. V): `1/gamma = 5e-5` for Euclidean and `1` for
+    /// the constant pullback and natural laws (0 for no adaptation).
+    pub fn paper_inv_gamma(self) -> f64 {
+        match self {
+            AdaptationLaw::NoAdaptation => 0.0,
+            AdaptationLaw::Euclidean => 5e-5,
+            AdaptationLaw::ConstPullback | AdaptationLaw::Natural(_) => 1.0,
+        }
+    }
+
+    /// A stable lowercase name: `no-adaptation`, `euclidean`,
+    /// `const-pullback`, `natural` (Euler), `natural-exact-inverse`,
+    /// `natural-retraction`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AdaptationLaw::NoAdaptation => "no-adaptation",
+            AdaptationLaw::Euclidean => "euclidean",
+            AdaptationLaw::ConstPullback => "const-pullback",
+            AdaptationLaw::Natural(NaturalStep::Euler) => "natural",
+            AdaptationLaw::Natural(NaturalStep::ExactInverse) => "natural-exact-inverse",
+            AdaptationLaw::Natural(NaturalStep::Retraction) => "natural-retraction",
+        }
+    }
+
+    /// The law with this [`AdaptationLaw::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            AdaptationLaw::NoAdaptation,
+            AdaptationLaw::Euclidean,
+            AdaptationLaw::ConstPullback,
+            AdaptationLaw::Natural(NaturalStep::Euler),
+            AdaptationLaw::Natural(NaturalStep::ExactInverse),
+            AdaptationLaw::Natural(NaturalStep::Retraction),
+        ]
+        .into_iter()
+        .find(|l| l.name() == name)
+    }
+}
+
+/// The state of one adapted link.
+#[derive(Clone, Debug)]
+struct LinkState {
+    body: usize,
+    phi: Vec10,
+    /// `P_hat` (natural) or `P_hat(0)` (constant pullback).
+    p: Mat4,
+    /// `P_hat^-1`, kept by the exact step in `P^-1`.
+    p_inv: Mat4,
+    consistent: bool,
+}
+
+/// An adaptation law with its gain and per-link state.
+#[derive(Clone, Debug)]
+pub struct Adaptation {
+    law: AdaptationLaw,
+    inv_gamma: f64,
+    links: Vec<LinkState>,
+    names: Vec<String>,
+}
+
+impl Adaptation {
+    /// Sets up `law` with gain `1/gamma = inv_gamma` for the bodies `links`
+    /// of `estimate`, starting from its current parameters.
+    ///
+    /// # Errors
+    /// [`ControlError::UnknownLink`], [`ControlError::InvalidSetting`] for a
+    /// negative or non-finite gain, and
+    /// [`ControlError::InconsistentInitialEstimate`] when the natural or
+    /// constant-pullback law is given an estimate whose pseudo-inertia is
+    /// not positive-definite.
+    pub fn new(law: AdaptationLaw, inv_gamma: f64, estimate: &Model, links: &[usize]) -> Result<Self, ControlError> {
+        if !(inv_gamma.is_finite() && inv_gamma >= 0.0) {
+            return Err(ControlError::InvalidSetting {
+                what: "adaptation gain 1/gamma",
+                value: inv_gamma,
+                why: "must be finite and non-negative",
+            });
+        }
+        let mut states = Vec::with_capacity(links.len());
+        let mut names = Vec::with_capacity(links.len());
+        for &body in links {
+            if body >= estimate.nv() {
+                return Err(ControlError::UnknownLink(format!("index {body}")));
+            }
+            if states.iter().any(|s: &LinkState| s.body == body) {
+                return Err(ControlError::UnknownLink(format!("index {body} listed twice")));
+            }
+            let phi = *estimate.link_params(body);
+            let p = pseudo_inertia(&phi);
+            let chol = Cholesky4::new(&p);
+            let needs_pd = matches!(law, AdaptationLaw::ConstPullback | AdaptationLaw::Natural(_));
+            if needs_pd && chol.is_none() {
+                return Err(ControlError::InconsistentInitialEstimate {
+                    link: estimate.body_name(body).to_string(),
+                    law: law.name(),
+                    relative: consistency(&phi).relative(),
+                });
+            }
+            let p_inv = chol.map(|c| c.inverse()).unwrap_or_else(Mat4::zeros);
+            states.push(LinkState { body, phi, p, p_inv, consistent: chol.is_some() });
+            names.push(estimate.body_name(body).to_string());
+        }
+        Ok(Self { law, inv_gamma, links: states, names })
+    }
+
+    /// The law.
+    pub fn law(&self) -> AdaptationLaw {
+        self.law
+    }
+
+    /// The gain `1/gamma`.
+    pub fn inv_gamma(&self) -> f64 {
+        self.inv_gamma
+    }
+
+    /// The adapted bodies.
+    pub fn links(&self) -> impl Iterator<Item = usize> + '_ {
+        self.links.iter().map(|s| s.body)
+    }
+
+    /// Whether every adapted link's current estimate is physically
+    /// consistent (`f(phi_hat)` positive-definite, by Cholesky; this is the
+    /// per-tick check).
+    pub fn all_consistent(&self) -> bool {
+        self.links.iter().all(|s| s.consistent)
+    }
+
+    /// Per adapted link: whether its estimate is consistent.
+    pub fn consistent(&self) -> impl Iterator<Item = bool> + '_ {
+        self.links.iter().map(|s| s.consistent)
+    }
+
+    /// The smallest relative eigenvalue of `f(phi_hat)` per adapted link
+    /// (a margin, computed on demand: eigenvalues cost more than the
+    /// per-tick Cholesky test).
+    pub fn consistency_margins(&self, out: &mut [f64]) {
+        for (o, s) in out.iter_mut().zip(&self.links) {
+            *o = consistency(&s.phi).relative();
+        }
+    }
+
+    /// `sum_i D(f(phi_i) || f(phi_hat_i))` over the adapted links (true
+    /// parameters first, as in eq. 25), or infinity if some estimate is
+    /// inconsistent (the divergence is then undefined, i.e. unbounded).
+    pub fn divergence_to(&self, truth: &Model) -> f64 {
+        let mut total = 0.0;
+        for s in &self.links {
+            match bregman_divergence(&pseudo_inertia(truth.link_params(s.body)), &pseudo_inertia(&s.phi)) {
+                Ok(d) => total += d,
+                Err(_) => return f64::INFINITY,
+            }
+        }
+        total
+    }
+
+    /// The Euclidean norm of `Phi_hat - Phi` over the adapted links.
+    pub fn param_error_norm(&self, truth: &Model) -> f64 {
+        self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>().sqrt()
+    }
+
+    /// The parameter part `V_p` of the Lyapunov function (table above),
+    /// against the true parameters: infinite for the natural law with an
+    /// inconsistent estimate; zero without adaptation.
+    pub fn lyapunov_value(&self, truth: &Model) -> f64 {
+        let gamma = if self.inv_gamma > 0.0 { 1.0 / self.inv_gamma } else { return 0.0 };
+        match self.law {
+            AdaptationLaw::NoAdaptation => 0.0,
+            AdaptationLaw::Euclidean => 0.5 * gamma * self.param_error_norm(truth).powi(2),
+            AdaptationLaw::ConstPullback => {
+                let mut v = 0.0;
+                for s in &self.links {
+                    let e = s.phi - truth.link_params(s.body);
+                    // e^T G(phi0) e = tr(P0^-1 f(e) P0^-1 f(e)).
+                    let w = s.p_inv * pseudo_inertia(&e);
+                    v += 0.5 * gamma * (w * w).trace();
+                }
+                v
+            }
+            AdaptationLaw::Natural(_) => gamma * self.divergence_to(truth),
+        }
+    }
+
+    /// One control period `dt` of the law, given `b` (length `10 n`, from
+    /// [`nac_multibody::slotine_li_with_adjoint`] or the computed-torque
+    /// equivalent), writing the new estimates into `estimate`. Allocates
+    /// nothing.
+    ///
+    /// # Errors
+    /// [`ControlError::LeftCone`] if the natural law's exact step in `P^-1`
+    /// leaves the cone (the continuous law would blow up within the step).
+    pub fn update(&mut self, b: &[f64], dt: f64, estimate: &mut Model) -> Result<(), ControlError> {
+        let h = dt * self.inv_gamma;
+        if h == 0.0 || self.law == AdaptationLaw::NoAdaptation {
+            return Ok(());
+        }
+        for (s, name) in self.links.iter_mut().zip(&self.names) {
+            let bi = Vec10::from_column_slice(&b[10 * s.body..10 * s.body + 10]);
+            match self.law {
+                AdaptationLaw::NoAdaptation => {}
+                AdaptationLaw::Euclidean => {
+                    s.phi -= bi * h;
+                    s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
+                }
+                AdaptationLaw::ConstPullback => {
+                    // G(phi0)^-1 b = f^-1(P0 f^*(b) P0).
+                    let step = inertial_params(&(s.p * adjoint(&bi) * s.p));
+                    s.phi -= step * h;
+                    s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
+                }
+                AdaptationLaw::Natural(kind) => {
+                    let bm = adjoint(&bi);
+                    match kind {
+                        NaturalStep::Euler => {
+                            s.p = nac_spd::update::euler_step(&s.p, &bm, h);
+                            s.consistent = Cholesky4::new(&s.p).is_some();
+                        }
+                        NaturalStep::ExactInverse => {
+                            // d(P^-1)/dt = B / gamma, exactly, with B held.
+                            let next = s.p_inv + bm * h;
+                            let chol = Cholesky4::try_new(&next, "P^-1 + h B")
+                                .map_err(|source| ControlError::LeftCone { link: name.clone(), source })?;
+                            s.p_inv = next;
+                            s.p = chol.inverse();
+                            s.consistent = true;
+                        }
+                        NaturalStep::Retraction => {
+                            s.p = nac_spd::update::retraction_step(&s.p, &bm, h)
+                                .map_err(|source| ControlError::LeftCone { link: name.clone(), source })?;
+                            s.consistent = Cholesky4::new(&s.p).is_some();
+                        }
+                    }
+                    s.phi = inertial_params(&s.p);
+                }
+            }
+            estimate.set_link_params(s.body, &s.phi);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,314 @@
+//! The adaptive controllers: Slotine-Li passivity-based control (paper
+//! eq. 7, with Remark 1's gains or constant diagonal gains) and adaptive
+//! computed-torque control (eq. 2 and 6). Both produce the adaptation signal
+//! `b` of eq. 23, so every adaptation law works with either.
+
+use crate::ControlError;
+use crate::adaptation::Adaptation;
+use crate::lyapunov::solve_lyapunov;
+use crate::trajectory::Desired;
+use nac_multibody::{Data, DynamicsError, Model, mass_matrix_solve, rnea, slotine_li_with_adjoint};
+use nalgebra::DMatrix;
+
+/// Gains of the Slotine-Li controller.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SlotineLiGains {
+    /// Remark 1: `K = lambda M(q, Phi_hat)`, `Lambda = lambda 1`, which folds
+    /// the feedback into the regressor: `u = Y(q, qd, a - lambda r, v) Phi_hat`,
+    /// and the adaptation uses the same `Y` (`b = Y^T r`). Paper: `lambda = 10`.
+    Remark1 {
+        /// `lambda` (1/s).
+        lambda: f64,
+    },
+    /// Constant diagonal gains: `u = Y(q, qd, a, v) Phi_hat - K r`, `b = Y^T r`.
+    Diagonal {
+        /// Diagonal of `K` (N m s / rad).
+        k: Vec<f64>,
+        /// Diagonal of `Lambda` (1/s).
+        lambda: Vec<f64>,
+    },
+}
+
+/// Gains of adaptive computed-torque control.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComputedTorqueGains {
+    /// Diagonal of `K_p` (1/s^2).
+    pub kp: Vec<f64>,
+    /// Diagonal of `K_v` (1/s).
+    pub kv: Vec<f64>,
+    /// Diagonal of the Lyapunov weight `Q` (length `2n`); `None` is `Q = 1`.
+    pub q_weights: Option<Vec<f64>>,
+}
+
+/// Which controller.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlLaw {
+    /// Slotine-Li passivity-based adaptive control (paper sec. II-B).
+    SlotineLi(SlotineLiGains),
+    /// Adaptive computed-torque (inverse dynamics) control (paper sec. II-A).
+    /// Needs the joint acceleration (from the plant in simulation) and the
+    /// inverse of the estimated mass matrix.
+    ComputedTorque(ComputedTorqueGains),
+}
+
+impl ControlLaw {
+    /// The paper's controller: Slotine-Li with Remark 1's gains, `lambda = 10`.
+    pub fn paper() -> Self {
+        ControlLaw::SlotineLi(SlotineLiGains::Remark1 { lambda: 10.0 })
+    }
+
+    /// A short name (`slotine-li`, `computed-torque`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControlLaw::SlotineLi(_) => "slotine-li",
+            ControlLaw::ComputedTorque(_) => "computed-torque",
+        }
+    }
+}
+
+/// The resolved controller with its precomputed matrices.
+#[derive(Clone, Debug)]
+enum Resolved {
+    Remark1 { lambda: f64 },
+    Diagonal { k: Vec<f64>, lambda: Vec<f64> },
+    ComputedTorque { kp: Vec<f64>, kv: Vec<f64>, p_lower: DMatrix<f64> },
+}
+
+/// An adaptive controller: a control law, an adaptation law, and the
+/// estimated model `Phi_hat` it adapts. All buffers are allocated at
+/// construction; [`AdaptiveController::tick`] allocates nothing.
+#[derive(Debug)]
+pub struct AdaptiveController {
+    law: ControlLaw,
+    resolved: Resolved,
+    adaptation: Adaptation,
+    estimate: Model,
+    data: Data,
+    dt: f64,
+    e: Vec<f64>,
+    ed: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    r: Vec<f64>,
+    y: Vec<f64>,
+    b: Vec<f64>,
+    u: Vec<f64>,
+}
+
+fn positive(what: &'static str, x: f64) -> Result<f64, ControlError> {
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(ControlError::InvalidSetting { what, value: x, why: "must be finite and positive" })
+    }
+}
+
+fn positive_vec(what: &'static str, v: &[f64], n: usize) -> Result<Vec<f64>, ControlError> {
+    if v.len() != n {
+        return Err(ControlError::InvalidSetting {
+            what,
+            value: v.len() as f64,
+            why: "length must equal the number of joints",
+        });
+    }
+    v.iter().map(|&x| positive(what, x)).collect()
+}
+
+impl AdaptiveController {
+    /// Builds the controller. `estimate` is the model holding `Phi_hat(0)`
+    /// (same structure as the plant), `adaptation` was set up on it, and
+    /// `dt` is the control period (s), used by the adaptation's discrete step.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] for bad gains or period;
+    /// [`ControlError::Lyapunov`] if computed-torque gains give no Lyapunov matrix.
+    pub fn new(law: ControlLaw, adaptation: Adaptation, estimate: Model, dt: f64) -> Result<Self, ControlError> {
+        let n = estimate.nv();
+        positive("control period", dt)?;
+        let resolved = match &law {
+            ControlLaw::SlotineLi(SlotineLiGains::Remark1 { lambda }) => {
+                Resolved::Remark1 { lambda: positive("lambda", *lambda)? }
+            }
+            ControlLaw::SlotineLi(SlotineLiGains::Diagonal { k, lambda }) => {
+                Resolved::Diagonal { k: positive_vec("K", k, n)?, lambda: positive_vec("Lambda", lambda, n)? }
+            }
+            ControlLaw::ComputedTorque(g) => {
+                let kp = positive_vec("Kp", &g.kp, n)?;
+                let kv = positive_vec("Kv", &g.kv, n)?;
+                let qw = match &g.q_weights {
+                    Some(w) => positive_vec("Q weight", w, 2 * n).or_else(|_| {
+                        Err(ControlError::InvalidSetting {
+                            what: "Q weights",
+                            value: w.len() as f64,
+                            why: "need 2n finite positive weights",
+                        })
+                    })?,
+                    None => vec![1.0; 2 * n],
+                };
+                // A = [[0, 1], [-Kp, -Kv]]
+                let mut a = DMatrix::zeros(2 * n, 2 * n);
+                for i in 0..n {
+                    a[(i, n + i)] = 1.0;
+                    a[(n + i, i)] = -kp[i];
+                    a[(n + i, n + i)] = -kv[i];
+                }
+                let p = solve_lyapunov(&a, &DMatrix::from_diagonal(&nalgebra::DVector::from_vec(qw)))?;
+                // B^T P: the last n rows of P.
+                let p_lower = p.rows(n, n).into_owned();
+                Resolved::ComputedTorque { kp, kv, p_lower }
+            }
+        };
+        Ok(Self {
+            law,
+            resolved,
+            adaptation,
+            data: Data::new(&estimate),
+            estimate,
+            dt,
+            e: vec![0.0; n],
+            ed: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            r: vec![0.0; n],
+            y: vec![0.0; n],
+            b: vec![0.0; 10 * n],
+            u: vec![0.0; n],
+        })
+    }
+
+    /// The control law.
+    pub fn law(&self) -> &ControlLaw {
+        &self.law
+    }
+
+    /// The adaptation law and its state.
+    pub fn adaptation(&self) -> &Adaptation {
+        &self.adaptation
+    }
+
+    /// The estimated model `Phi_hat`.
+    pub fn estimate(&self) -> &Model {
+        &self.estimate
+    }
+
+    /// The torque of the last tick.
+    pub fn torque(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// The adaptation signal `b` of the last tick (eq. 23), length `10 n`.
+    pub fn b(&self) -> &[f64] {
+        &self.b
+    }
+
+    /// The sliding variable `r = qd - v` of the last Slotine-Li tick.
+    pub fn r(&self) -> &[f64] {
+        &self.r
+    }
+
+    /// The tracking error `q - q_d` of the last tick.
+    pub fn tracking_error(&self) -> &[f64] {
+        &self.e
+    }
+
+    /// One control tick: computes the torque and `b` with the current
+    /// estimate, then advances the estimate by one period with the
+    /// adaptation law. `qdd` is the measured joint acceleration, used only by
+    /// computed-torque control. Returns the torque.
+    ///
+    /// # Errors
+    /// [`ControlError::EstimatedMassMatrixSingular`] (computed torque),
+    /// [`ControlError::LeftCone`] (natural law, exact step), or a dynamics
+    /// error for wrong input lengths.
+    pub fn tick(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<&[f64], ControlError> {
+        self.compute(q, qd, qdd, desired)?;
+        self.adaptation.update(&self.b, self.dt, &mut self.estimate)?;
+        Ok(&self.u)
+    }
+
+    /// The torque and `b` for this state, without adapting.
+    ///
+    /// # Errors
+    /// As [`AdaptiveController::tick`].
+    pub fn compute(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<(), ControlError> {
+        let n = self.estimate.nv();
+        for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd), ("q_d", &desired.q[..]), ("qd_d", &desired.qd[..])] {
+            if x.len() != n {
+                return Err(DynamicsError::Dimension { what, expected: n, got: x.len() }.into());
+            }
+        }
+        for i in 0..n {
+            self.e[i] = q[i] - desired.q[i];
+            self.ed[i] = qd[i] - desired.qd[i];
+        }
+        match &self.resolved {
+            Resolved::Remark1 { lambda } => {
+                let l = *lambda;
+                for i in 0..n {
+                    self.v[i] = desired.qd[i] - l * self.e[i];
+                    self.r[i] = self.ed[i] + l * self.e[i];
+                    // a - lambda r
+                    self.a[i] = desired.qdd[i] - l * self.ed[i] - l * self.r[i];
+                }
+                let tau = slotine_li_with_adjoint(
+                    &self.estimate,
+                    &mut self.data,
+                    q,
+                    qd,
+                    &self.v,
+                    &self.a,
+                    &self.r,
+                    &mut self.b,
+                )?;
+                self.u.copy_from_slice(tau);
+            }
+            Resolved::Diagonal { k, lambda } => {
+                for i in 0..n {
+                    self.v[i] = desired.qd[i] - lambda[i] * self.e[i];
+                    self.a[i] = desired.qdd[i] - lambda[i] * self.ed[i];
+                    self.r[i] = self.ed[i] + lambda[i] * self.e[i];
+                }
+                let tau = slotine_li_with_adjoint(
+                    &self.estimate,
+                    &mut self.data,
+                    q,
+                    qd,
+                    &self.v,
+                    &self.a,
+                    &self.r,
+                    &mut self.b,
+                )?;
+                for i in 0..n {
+                    self.u[i] = tau[i] - k[i] * self.r[i];
+                }
+            }
+            Resolved::ComputedTorque { kp, kv, p_lower } => {
+                for i in 0..n {
+                    self.a[i] = desired.qdd[i] - kv[i] * self.ed[i] - kp[i] * self.e[i];
+                    self.r[i] = 0.0;
+                }
+                let tau = rnea(&self.estimate, &mut self.data, q, qd, &self.a)?;
+                self.u.copy_from_slice(tau);
+                // y = M_hat^-1 B^T P e, with e = [q_tilde; qd_tilde].
+                for i in 0..n {
+                    let row = p_lower.row(i);
+                    let mut s = 0.0;
+                    for j in 0..n {
+                        s += row[j] * self.e[j] + row[n + j] * self.ed[j];
+                    }
+                    self.y[i] = s;
+                }
+                mass_matrix_solve(&self.estimate, &mut self.data, q, &mut self.y).map_err(|e| match e {
+                    DynamicsError::SingularMassMatrix { index } => ControlError::EstimatedMassMatrixSingular { index },
+                    other => other.into(),
+                })?;
+                // b = Y(q, qd, qdd)^T y (the Slotine-Li regressor at v = qd, a = qdd).
+                slotine_li_with_adjoint(&self.estimate, &mut self.data, q, qd, qd, qdd, &self.y, &mut self.b)?;
+            }
+        }
+        if !self.u.iter().all(|x| x.is_finite()) {
+            return Err(ControlError::NonFinite("control torque"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,46 @@
+//! Adaptive control of manipulators after Lee, Wensing and Park, "A Natural
+//! Adaptive Control Law for Robot Manipulators" (ICRA 2018).
+//!
+//! - [`ControlLaw`]: Slotine-Li passivity-based control (eq. 7; Remark 1's
+//!   gains `K = lambda M(q, Phi_hat)`, `Lambda = lambda 1`, or constant
+//!   diagonal gains) and adaptive computed-torque control (eq. 2, 6).
+//! - [`AdaptationLaw`]: No-adaptation, Euclidean, Const. pullback and the
+//!   natural law (eq. 27) with three discrete steps, each with one gain
+//!   `1/gamma`, for any subset of links ([`Adaptation`]).
+//! - [`AdaptiveController`]: one allocation-free control-and-adaptation tick.
+//! - [`Plant`] and [`simulate`]: the true model under forward dynamics at the
+//!   plant rate, the controller at the control rate with zero-order hold, the
+//!   study's metrics ([`Metrics`]), and divergence detection.
+//! - [`Reference`] trajectories, [`Payload`]s, and the indirect
+//!   least-squares baseline [`fit_least_squares`].
+//!
+//! # Signs and scaling
+//! `q_tilde = q - q_d`, `v = qd_d - Lambda q_tilde`, `a = qdd_d - Lambda qd_tilde`,
+//! `r = qd - v`; every adaptation law is driven by `b` (eq. 23): `b = Y^T r`
+//! for Slotine-Li (with `Y` evaluated at `a - lambda r` under Remark 1) and
+//! `b = Y(q, qd, qdd)^T M_hat^-1 B^T P e` for computed torque. The natural
+//! law uses the metric `tr(P^-1 X P^-1 Y)` without the paper's factor 1/2, so
+//! that its vector form is exactly `dPhi/dt = -(1/gamma) G(Phi)^-1 b`.
+
+mod adaptation;
+mod controller;
+mod error;
+mod least_squares;
+mod lyapunov;
+mod noise;
+mod payload;
+mod plant;
+mod simulate;
+mod trajectory;
+
+pub use adaptation::{Adaptation, AdaptationLaw};
+pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
+pub use error::ControlError;
+pub use least_squares::{LeastSquaresFit, fit_least_squares};
+pub use lyapunov::solve_lyapunov;
+pub use nac_spd::update::NaturalStep;
+pub use noise::perturbed_estimate;
+pub use payload::Payload;
+pub use plant::{Integrator, Plant};
+pub use simulate::{Metrics, Record, RoundMetrics, SimConfig, SimOutcome, Termination, simulate};
+pub use trajectory::{Desired, Reference};

@@ -1,0 +1,325 @@
+//! The closed-loop simulator: the true plant stepped at the plant rate, the
+//! controller and adaptation at the control rate with the torque held
+//! (zero-order hold) in between, and the study's metrics.
+
+use crate::ControlError;
+use crate::controller::{AdaptiveController, ControlLaw};
+use crate::plant::{Integrator, Plant};
+use crate::trajectory::{Desired, Reference};
+use std::time::Instant;
+
+/// Rates, integrator, divergence bound and recording of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Plant (forward dynamics) rate in Hz. Paper: 10 kHz.
+    pub plant_rate: f64,
+    /// Controller and adaptation rate in Hz; must divide the plant rate.
+    /// Paper: 1 kHz.
+    pub control_rate: f64,
+    /// Plant integrator.
+    pub integrator: Integrator,
+    /// A run whose tracking error on any joint exceeds this (rad) is stopped
+    /// and reported as diverged.
+    pub max_tracking_error: f64,
+    /// Record a sample every this many control ticks (`None`: no time series).
+    pub record_every: Option<usize>,
+}
+
+impl Default for SimConfig {
+    /// The paper's rates (10 kHz plant, 1 kHz control), semi-implicit Euler,
+    /// divergence bound pi rad, no recording.
+    fn default() -> Self {
+        Self {
+            plant_rate: 10_000.0,
+            control_rate: 1_000.0,
+            integrator: Integrator::SemiImplicitEuler,
+            max_tracking_error: std::f64::consts::PI,
+            record_every: None,
+        }
+    }
+}
+
+/// Why a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Termination {
+    /// It ran to the end of the reference.
+    Completed,
+    /// It was stopped early.
+    Diverged {
+        /// When (s).
+        t: f64,
+        /// Why (non-finite state, error bound, controller or plant error).
+        reason: String,
+    },
+}
+
+impl Termination {
+    /// Whether the run was stopped early.
+    pub fn diverged(&self) -> bool {
+        matches!(self, Termination::Diverged { .. })
+    }
+}
+
+/// The study's per-run metrics. None of them is ever NaN.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// RMS tracking error over the run, in degrees: the square root of the
+    /// mean over control ticks and joints of `(q - q_d)^2`.
+    pub rms_deg: f64,
+    /// The same over the last round that was completed (or reached).
+    pub rms_last_round_deg: f64,
+    /// Fraction of control ticks at which some adapted link's estimate was
+    /// physically inconsistent.
+    pub frac_inconsistent: f64,
+    /// Largest absolute joint torque commanded (N m).
+    pub max_torque: f64,
+    /// `sum_i D(f(phi_i) || f(phi_hat_i))` over the adapted links at the end
+    /// (infinite if an estimate is inconsistent).
+    pub final_divergence: f64,
+    /// `|Phi_hat - Phi|` over the adapted links at the end.
+    pub final_param_error: f64,
+    /// Control ticks simulated.
+    pub ticks: usize,
+}
+
+/// The RMS error of one round.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoundMetrics {
+    /// Round number, from 1.
+    pub round: usize,
+    /// Its amplitude (rad).
+    pub amplitude: f64,
+    /// RMS tracking error over the round (deg).
+    pub rms_deg: f64,
+}
+
+/// A time series, one sample every `record_every` control ticks. Per-joint
+/// and per-link quantities are stored flat, sample-major.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Record {
+    /// Number of joints.
+    pub n: usize,
+    /// Number of adapted links.
+    pub n_adapted: usize,
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Joint positions, `n` per sample.
+    pub q: Vec<f64>,
+    /// Joint velocities, `n` per sample.
+    pub qd: Vec<f64>,
+    /// Joint accelerations under the applied torque, `n` per sample.
+    pub qdd: Vec<f64>,
+    /// Desired positions, `n` per sample.
+    pub q_desired: Vec<f64>,
+    /// Torques, `n` per sample.
+    pub torque: Vec<f64>,
+    /// Instantaneous RMS over joints of the tracking error (deg).
+    pub rms_inst_deg: Vec<f64>,
+    /// Smallest relative eigenvalue of each adapted link's `f(phi_hat)`,
+    /// `n_adapted` per sample.
+    pub consistency: Vec<f64>,
+    /// Bregman divergence of the estimate to the truth (sum over adapted links).
+    pub divergence: Vec<f64>,
+    /// `|Phi_hat - Phi|` over the adapted links.
+    pub param_error: Vec<f64>,
+}
+
+/// Everything a run produces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimOutcome {
+    /// Metrics over the run.
+    pub metrics: Metrics,
+    /// Per-round RMS (rounds reached).
+    pub rounds: Vec<RoundMetrics>,
+    /// The time series, if asked for.
+    pub record: Option<Record>,
+    /// Completed or diverged.
+    pub termination: Termination,
+    /// Wall-clock time of the run (s).
+    pub wall_seconds: f64,
+}
+
+/// Runs the closed loop over the whole `reference`, starting the plant at
+/// rest on the trajectory (`q = q_d(0)`, `qd = qd_d(0)`).
+///
+/// Each control tick at `t_k = k / control_rate`: the controller reads
+/// `(q, qd)` (and, for computed torque, the acceleration under the torque
+/// held so far), computes the torque and adapts; the tracking error at `t_k`
+/// enters the metrics; then the plant advances `plant_rate / control_rate`
+/// steps with that torque. Non-finite states, errors beyond the bound, and
+/// controller or plant failures stop the run with [`Termination::Diverged`].
+///
+/// # Errors
+/// [`ControlError::InvalidSetting`] if the rates are not positive or the
+/// control rate does not divide the plant rate, or the reference does not fit
+/// the model.
+pub fn simulate(
+    plant: &mut Plant,
+    controller: &mut AdaptiveController,
+    reference: &Reference,
+    config: &SimConfig,
+) -> Result<SimOutcome, ControlError> {
+    let start = Instant::now();
+    let n = plant.model().nv();
+    reference.validate(n)?;
+    let bad = |what, value, why| Err(ControlError::InvalidSetting { what, value, why });
+    if !(config.control_rate.is_finite() && config.control_rate > 0.0) {
+        return bad("control rate", config.control_rate, "must be finite and positive");
+    }
+    if !(config.plant_rate.is_finite() && config.plant_rate >= config.control_rate) {
+        return bad("plant rate", config.plant_rate, "must be finite and at least the control rate");
+    }
+    let ratio = config.plant_rate / config.control_rate;
+    let substeps = ratio.round() as usize;
+    if (ratio - substeps as f64).abs() > 1e-9 * ratio {
+        return bad("plant rate", config.plant_rate, "must be an integer multiple of the control rate");
+    }
+    if config.record_every == Some(0) {
+        return bad("record_every", 0.0, "must be at least 1");
+    }
+    let dt_control = 1.0 / config.control_rate;
+    let dt_plant = dt_control / substeps as f64;
+    let ticks = (reference.duration() / dt_control).round() as usize;
+    let needs_acceleration = matches!(controller.law(), ControlLaw::ComputedTorque(_));
+    let n_adapted = controller.adaptation().links().count();
+
+    let mut desired = Desired::zeros(n);
+    reference.eval(0.0, &mut desired);
+    plant.reset(&desired.q, &desired.qd)?;
+
+    let n_rounds = reference.n_rounds();
+    let mut round_sum = vec![0.0; n_rounds];
+    let mut round_count = vec![0usize; n_rounds];
+    let (mut total_sum, mut total_count) = (0.0, 0usize);
+    let mut inconsistent_ticks = 0usize;
+    let mut max_torque: f64 = 0.0;
+    let mut record = config.record_every.map(|every| {
+        let cap = ticks / every + 1;
+        Record {
+            n,
+            n_adapted,
+            t: Vec::with_capacity(cap),
+            q: Vec::with_capacity(cap * n),
+            qd: Vec::with_capacity(cap * n),
+            qdd: Vec::with_capacity(cap * n),
+            q_desired: Vec::with_capacity(cap * n),
+            torque: Vec::with_capacity(cap * n),
+            rms_inst_deg: Vec::with_capacity(cap),
+            consistency: Vec::with_capacity(cap * n_adapted),
+            divergence: Vec::with_capacity(cap),
+            param_error: Vec::with_capacity(cap),
+        }
+    });
+    let mut margins = vec![0.0; n_adapted];
+    let mut held = vec![0.0; n];
+    let mut qdd = vec![0.0; n];
+    let mut termination = Termination::Completed;
+    let mut done_ticks = 0;
+
+    for k in 0..ticks {
+        let t = k as f64 * dt_control;
+        reference.eval(t, &mut desired);
+        let (q, qd) = (plant.q(), plant.qd());
+        // Divergence checks on the state and the tracking error.
+        let mut err2 = 0.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let e = q[i] - desired.q[i];
+            err2 += e * e;
+            worst = worst.max(e.abs());
+        }
+        if !err2.is_finite() || !qd.iter().all(|x| x.is_finite()) {
+            termination = Termination::Diverged { t, reason: "the plant state is not finite".into() };
+            break;
+        }
+        if worst > config.max_tracking_error {
+            termination = Termination::Diverged {
+                t,
+                reason: format!(
+                    "tracking error {:.1} deg exceeds the bound {:.1} deg",
+                    worst.to_degrees(),
+                    config.max_tracking_error.to_degrees()
+                ),
+            };
+            break;
+        }
+        if !controller.adaptation().all_consistent() {
+            inconsistent_ticks += 1;
+        }
+        let deg2 = err2 * (180.0 / std::f64::consts::PI).powi(2);
+        let round = reference.round_at(t);
+        round_sum[round] += deg2;
+        round_count[round] += n;
+        total_sum += deg2;
+        total_count += n;
+        if needs_acceleration {
+            match plant.acceleration(&held) {
+                Ok(a) => qdd.copy_from_slice(a),
+                Err(e) => {
+                    termination = Termination::Diverged { t, reason: format!("plant: {e}") };
+                    break;
+                }
+            }
+        }
+        let (q, qd) = (plant.q(), plant.qd());
+        match controller.tick(q, qd, &qdd, &desired) {
+            Ok(u) => held.copy_from_slice(u),
+            Err(e) => {
+                termination = Termination::Diverged { t, reason: format!("controller: {e}") };
+                break;
+            }
+        }
+        max_torque = held.iter().fold(max_torque, |m, u| m.max(u.abs()));
+        if let (Some(rec), Some(every)) = (record.as_mut(), config.record_every)
+            && k % every == 0
+        {
+            rec.t.push(t);
+            rec.q.extend_from_slice(plant.q());
+            rec.qd.extend_from_slice(plant.qd());
+            match plant.acceleration(&held) {
+                Ok(a) => rec.qdd.extend_from_slice(a),
+                Err(_) => rec.qdd.extend(std::iter::repeat_n(f64::NAN, n)),
+            }
+            rec.q_desired.extend_from_slice(&desired.q);
+            rec.torque.extend_from_slice(&held);
+            rec.rms_inst_deg.push((deg2 / n as f64).sqrt());
+            controller.adaptation().consistency_margins(&mut margins);
+            rec.consistency.extend_from_slice(&margins);
+            rec.divergence.push(controller.adaptation().divergence_to(plant.model()));
+            rec.param_error.push(controller.adaptation().param_error_norm(plant.model()));
+        }
+        done_ticks = k + 1;
+        let mut failed = None;
+        for _ in 0..substeps {
+            if let Err(e) = plant.step(&held, dt_plant) {
+                failed = Some(e);
+                break;
+            }
+        }
+        if let Some(e) = failed {
+            termination = Termination::Diverged { t, reason: format!("plant: {e}") };
+            break;
+        }
+    }
+
+    let rms = |sum: f64, count: usize| if count == 0 { 0.0 } else { (sum / count as f64).sqrt() };
+    let rounds: Vec<RoundMetrics> = (0..n_rounds)
+        .filter(|&r| round_count[r] > 0)
+        .map(|r| RoundMetrics {
+            round: r + 1,
+            amplitude: reference.round_amplitude(r),
+            rms_deg: rms(round_sum[r], round_count[r]),
+        })
+        .collect();
+    let rms_last_round_deg = rounds.last().map_or(0.0, |r| r.rms_deg);
+    let metrics = Metrics {
+        rms_deg: rms(total_sum, total_count),
+        rms_last_round_deg,
+        frac_inconsistent: if done_ticks == 0 { 0.0 } else { inconsistent_ticks as f64 / done_ticks.max(1) as f64 },
+        max_torque,
+        final_divergence: controller.adaptation().divergence_to(plant.model()),
+        final_param_error: controller.adaptation().param_error_norm(plant.model()),
+        ticks: done_ticks,
+    };
+    Ok(SimOutcome { metrics, rounds, record, termination, wall_seconds: start.elapsed().as_secs_f64() })
+}
