@@ -136,13 +136,7 @@ impl AdaptiveController {
                 let kp = positive_vec("Kp", &g.kp, n)?;
                 let kv = positive_vec("Kv", &g.kv, n)?;
                 let qw = match &g.q_weights {
-                    Some(w) => positive_vec("Q weight", w, 2 * n).or_else(|_| {
-                        Err(ControlError::InvalidSetting {
-                            what: "Q weights",
-                            value: w.len() as f64,
-                            why: "need 2n finite positive weights",
-                        })
-                    })?,
+                    Some(w) => positive_vec("Q weight", w, 2 * n)?,
                     None => vec![1.0; 2 * n],
                 };
                 // A = [[0, 1], [-Kp, -Kv]]

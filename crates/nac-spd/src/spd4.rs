@@ -120,7 +120,7 @@ impl Cholesky4 {
 /// double precision). Used by the exponential retraction of the natural law,
 /// where the argument is usually small and degree 3 or 5 suffices.
 pub fn expm4(a: &Mat4) -> Mat4 {
-    const THETA: [f64; 4] = [1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932e-1, 2.097847961257068];
+    const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
     const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
     const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
     const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];

@@ -1,0 +1,128 @@
+//! The control tick and the plant step allocate nothing: checked with a
+//! counting global allocator (this test binary only).
+#![allow(unsafe_code)]
+
+use nac_control::*;
+use nac_multibody::Model;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    /// Allocations made by this thread (tests run on several threads at once).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: forwards to the system allocator and only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let n = allocations_during(|| {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
+fn control_ticks_and_plant_steps_do_not_allocate() {
+    let truth = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap();
+    let mut est = truth.clone();
+    let p: Vec<f64> = truth.params().iter().map(|x| x * 1.1).collect();
+    est.set_params(&p).unwrap();
+    let links: Vec<usize> = (0..7).collect();
+    let reference = Reference::uniform(7, 0.8, 5.0, 1);
+    let mut d = Desired::zeros(7);
+    reference.eval(0.7, &mut d);
+    let q: Vec<f64> = d.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = d.qd.iter().map(|x| x - 0.01).collect();
+    let qdd = vec![0.1; 7];
+    let act =
+        ControlLaw::ComputedTorque(ComputedTorqueGains { kp: vec![100.0; 7], kv: vec![20.0; 7], q_weights: None });
+    let laws = [
+        AdaptationLaw::NoAdaptation,
+        AdaptationLaw::Euclidean,
+        AdaptationLaw::ConstPullback,
+        AdaptationLaw::Natural(NaturalStep::Euler),
+        AdaptationLaw::Natural(NaturalStep::ExactInverse),
+        AdaptationLaw::Natural(NaturalStep::Retraction),
+    ];
+    for control in [ControlLaw::paper(), act] {
+        for law in laws {
+            let a = Adaptation::new(law, law.paper_inv_gamma(), &est, &links).unwrap();
+            let mut c = AdaptiveController::new(control.clone(), a, est.clone(), 1e-3).unwrap();
+            c.tick(&q, &qd, &qdd, &d).unwrap(); // warm-up
+            let n = allocations_during(|| {
+                for _ in 0..100 {
+                    c.tick(&q, &qd, &qdd, &d).unwrap();
+                }
+            });
+            assert_eq!(n, 0, "{} / {}: {n} allocations in 100 ticks", control.name(), law.name());
+        }
+    }
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
+        let mut plant = Plant::new(truth.clone(), integrator);
+        plant.reset(&q, &qd).unwrap();
+        let u = vec![0.5; 7];
+        let n = allocations_during(|| {
+            for _ in 0..100 {
+                plant.step(&u, 1e-4).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{}: {n} allocations in 100 steps", integrator.name());
+    }
+}
+
+#[test]
+fn dynamics_algorithms_do_not_allocate() {
+    use nac_multibody::*;
+    let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap();
+    let mut data = Data::new(&model);
+    let (q, qd, a) = ([0.1; 7], [0.2; 7], [0.3; 7]);
+    let mut b = [0.0; 70];
+    let mut x = [1.0; 7];
+    let n = allocations_during(|| {
+        rnea(&model, &mut data, &q, &qd, &a).unwrap();
+        slotine_li(&model, &mut data, &q, &qd, &a, &a).unwrap();
+        slotine_li_with_adjoint(&model, &mut data, &q, &qd, &a, &a, &qd, &mut b).unwrap();
+        slotine_li_regressor(&model, &mut data, &q, &qd, &a, &a).unwrap();
+        crba(&model, &mut data, &q).unwrap();
+        coriolis_matrix(&model, &mut data, &q, &qd).unwrap();
+        aba(&model, &mut data, &q, &qd, &a).unwrap();
+        forward_dynamics_crba(&model, &mut data, &q, &qd, &a).unwrap();
+        mass_matrix_solve(&model, &mut data, &q, &mut x).unwrap();
+        gravity_torques(&model, &mut data, &q).unwrap();
+        kinetic_energy(&model, &mut data, &q, &qd).unwrap();
+        potential_energy(&model, &mut data, &q).unwrap();
+    });
+    assert_eq!(n, 0, "{n} allocations");
+}
