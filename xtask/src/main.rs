@@ -7,6 +7,7 @@ cargo xtask <command>
 
 Commands:
   help        print this help
+  plot        render the figures from the sweeps' CSV files (`cargo xtask plot --help`)
 ";
 
 fn main() -> ExitCode {
@@ -16,6 +17,13 @@ fn main() -> ExitCode {
             print!("{HELP}");
             ExitCode::SUCCESS
         }
+        Some("plot") => match xtask::plot::run_plot(&args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(message) => {
+                eprintln!("error: {message}");
+                ExitCode::FAILURE
+            }
+        },
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");
             ExitCode::from(2)

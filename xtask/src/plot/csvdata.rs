@@ -1,0 +1,330 @@
+//! Reading and validating the experiment CSV files.
+//!
+//! Columns are located by header name, so the order is free and unknown
+//! extra columns are ignored. Only the columns listed below are read; a
+//! missing one is an error naming the file and the column. Numbers accept
+//! Rust's float syntax including `inf`, `-inf` and `NaN`; booleans are
+//! `true`/`false`; `case` may be empty.
+//!
+//! | file             | columns read |
+//! |------------------|--------------|
+//! | `trials.csv`     | `case, law, sigma, inv_gamma, draw, rms_deg, frac_inconsistent, diverged` |
+//! | `rounds.csv`     | `case, law, sigma, inv_gamma, draw, round, amplitude, rms_deg` |
+//! | `timeseries.csv` | `case, law, draw, t, rms_inst_deg` |
+//!
+//! Validation: `sigma`, `inv_gamma` are finite and non-negative; `round` is a
+//! 1-based integer; `t` and `amplitude` are finite. In `trials.csv`, a row
+//! with `diverged=false` must have a finite non-negative `rms_deg` and a
+//! `frac_inconsistent` in `[0, 1]`; diverged rows may hold `inf`/`NaN` there.
+//! In `rounds.csv` and `timeseries.csv` non-finite errors are allowed (the
+//! figures skip them) but negative ones are not.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use csv::StringRecord;
+
+use super::{Law, PlotError};
+
+/// One row of `trials.csv`: the summary of one simulated trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// Sub-case of the experiment (payload name for fig3), possibly empty.
+    pub case: String,
+    /// The adaptation law.
+    pub law: Law,
+    /// Noise level of the initial estimate (relative standard deviation).
+    pub sigma: f64,
+    /// Adaptation speed `1/gamma`.
+    pub inv_gamma: f64,
+    /// Index of the random draw of the initial estimate.
+    pub draw: u64,
+    /// Joint tracking RMS error over the whole trial, in degrees.
+    pub rms_deg: f64,
+    /// Fraction (0 to 1) of the operation time with a physically inconsistent estimate.
+    pub frac_inconsistent: f64,
+    /// Whether the trial diverged (its error columns are then not meaningful).
+    pub diverged: bool,
+    /// 1-based line of the row in the file (header = line 1).
+    pub line: u64,
+}
+
+/// One row of `rounds.csv`: the RMS error over one period of the desired trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Round {
+    /// Sub-case of the experiment (payload name for fig3), possibly empty.
+    pub case: String,
+    /// The adaptation law.
+    pub law: Law,
+    /// Noise level of the initial estimate.
+    pub sigma: f64,
+    /// Adaptation speed `1/gamma`.
+    pub inv_gamma: f64,
+    /// Index of the random draw of the initial estimate.
+    pub draw: u64,
+    /// 1-based round number.
+    pub round: u32,
+    /// Amplitude `A_i` of the desired trajectory in this round, in rad.
+    pub amplitude: f64,
+    /// Joint tracking RMS error over the round, in degrees (may be non-finite).
+    pub rms_deg: f64,
+    /// 1-based line of the row in the file (header = line 1).
+    pub line: u64,
+}
+
+/// One row of `timeseries.csv`: the instantaneous RMS over joints at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Payload case (`Sphere`, `Ellipsoid1`, `Ellipsoid2`).
+    pub case: String,
+    /// The adaptation law.
+    pub law: Law,
+    /// Index of the random draw.
+    pub draw: u64,
+    /// Time in seconds.
+    pub t: f64,
+    /// RMS over joints of the tracking error at time `t`, in degrees (may be non-finite).
+    pub rms_inst_deg: f64,
+    /// 1-based line of the row in the file (header = line 1).
+    pub line: u64,
+}
+
+/// Reads and validates `trials.csv`. An absent file is [`PlotError::MissingFile`].
+pub fn read_trials(path: &Path) -> Result<Vec<Trial>, PlotError> {
+    let mut table = Table::open(path)?;
+    let case = table.column("case")?;
+    let law = table.column("law")?;
+    let sigma = table.column("sigma")?;
+    let inv_gamma = table.column("inv_gamma")?;
+    let draw = table.column("draw")?;
+    let rms = table.column("rms_deg")?;
+    let frac = table.column("frac_inconsistent")?;
+    let diverged = table.column("diverged")?;
+    table.rows(|row| {
+        let diverged = row.boolean(diverged)?;
+        let rms_deg = row.number(rms)?;
+        let frac_inconsistent = row.number(frac)?;
+        if !diverged {
+            if !(rms_deg.is_finite() && rms_deg >= 0.0) {
+                return Err(row.invalid(rms, "must be finite and non-negative when `diverged` is false"));
+            }
+            if !(0.0..=1.0 + 1e-9).contains(&frac_inconsistent) {
+                return Err(row.invalid(frac, "must be a fraction in [0, 1] when `diverged` is false"));
+            }
+        } else if rms_deg < 0.0 {
+            return Err(row.invalid(rms, "must not be negative"));
+        }
+        if frac_inconsistent.is_finite() && !(0.0..=1.0 + 1e-9).contains(&frac_inconsistent) {
+            return Err(row.invalid(frac, "must be a fraction in [0, 1]"));
+        }
+        Ok(Trial {
+            case: row.text(case).to_owned(),
+            law: row.law(law)?,
+            sigma: row.non_negative(sigma)?,
+            inv_gamma: row.non_negative(inv_gamma)?,
+            draw: row.integer(draw)?,
+            rms_deg,
+            frac_inconsistent,
+            diverged,
+            line: row.line,
+        })
+    })
+}
+
+/// Reads and validates `rounds.csv`. An absent file is [`PlotError::MissingFile`].
+pub fn read_rounds(path: &Path) -> Result<Vec<Round>, PlotError> {
+    let mut table = Table::open(path)?;
+    let case = table.column("case")?;
+    let law = table.column("law")?;
+    let sigma = table.column("sigma")?;
+    let inv_gamma = table.column("inv_gamma")?;
+    let draw = table.column("draw")?;
+    let round = table.column("round")?;
+    let amplitude = table.column("amplitude")?;
+    let rms = table.column("rms_deg")?;
+    table.rows(|row| {
+        let round_number = row.integer(round)?;
+        let round_number = u32::try_from(round_number)
+            .ok()
+            .filter(|&r| r >= 1)
+            .ok_or_else(|| row.invalid(round, "must be a 1-based round number"))?;
+        let rms_deg = row.number(rms)?;
+        if rms_deg < 0.0 {
+            return Err(row.invalid(rms, "must not be negative"));
+        }
+        Ok(Round {
+            case: row.text(case).to_owned(),
+            law: row.law(law)?,
+            sigma: row.non_negative(sigma)?,
+            inv_gamma: row.non_negative(inv_gamma)?,
+            draw: row.integer(draw)?,
+            round: round_number,
+            amplitude: row.finite(amplitude)?,
+            rms_deg,
+            line: row.line,
+        })
+    })
+}
+
+/// Reads and validates `timeseries.csv`. An absent file is [`PlotError::MissingFile`].
+pub fn read_timeseries(path: &Path) -> Result<Vec<Sample>, PlotError> {
+    let mut table = Table::open(path)?;
+    let case = table.column("case")?;
+    let law = table.column("law")?;
+    let draw = table.column("draw")?;
+    let t = table.column("t")?;
+    let rms = table.column("rms_inst_deg")?;
+    table.rows(|row| {
+        let rms_inst_deg = row.number(rms)?;
+        if rms_inst_deg < 0.0 {
+            return Err(row.invalid(rms, "must not be negative"));
+        }
+        Ok(Sample {
+            case: row.text(case).to_owned(),
+            law: row.law(law)?,
+            draw: row.integer(draw)?,
+            t: row.finite(t)?,
+            rms_inst_deg,
+            line: row.line,
+        })
+    })
+}
+
+/// A column located in the header.
+#[derive(Debug, Clone, Copy)]
+struct Col {
+    index: usize,
+    name: &'static str,
+}
+
+/// An open CSV file whose header has been read.
+struct Table {
+    path: PathBuf,
+    reader: csv::Reader<File>,
+    header: StringRecord,
+}
+
+impl Table {
+    fn open(path: &Path) -> Result<Self, PlotError> {
+        let file = File::open(path).map_err(|source| {
+            if source.kind() == std::io::ErrorKind::NotFound {
+                PlotError::MissingFile { path: path.to_owned() }
+            } else {
+                PlotError::Io { path: path.to_owned(), source }
+            }
+        })?;
+        let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(file);
+        let header = reader.headers().map_err(|e| csv_error(path, &e))?.clone();
+        Ok(Self { path: path.to_owned(), reader, header })
+    }
+
+    fn column(&self, name: &'static str) -> Result<Col, PlotError> {
+        match self.header.iter().position(|h| h == name) {
+            Some(index) => Ok(Col { index, name }),
+            None => Err(PlotError::MissingColumn {
+                path: self.path.clone(),
+                column: name.to_owned(),
+                header: self.header.iter().collect::<Vec<_>>().join(","),
+            }),
+        }
+    }
+
+    /// Parses every data row with `parse`; an empty table is an error.
+    fn rows<T>(&mut self, mut parse: impl FnMut(&Row<'_>) -> Result<T, PlotError>) -> Result<Vec<T>, PlotError> {
+        let mut out = Vec::new();
+        let mut record = StringRecord::new();
+        while self.reader.read_record(&mut record).map_err(|e| csv_error(&self.path, &e))? {
+            let line = record.position().map_or(0, csv::Position::line);
+            out.push(parse(&Row { path: &self.path, line, record: &record })?);
+        }
+        if out.is_empty() {
+            return Err(PlotError::Empty { path: self.path.clone() });
+        }
+        Ok(out)
+    }
+}
+
+/// Converts a CSV parser error into a [`PlotError`] with the line number.
+fn csv_error(path: &Path, error: &csv::Error) -> PlotError {
+    let line = error.position().map_or(0, csv::Position::line);
+    let message = match error.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("expected {expected_len} fields as in the header, found {len}")
+        }
+        csv::ErrorKind::Io(e) => {
+            return PlotError::Io { path: path.to_owned(), source: std::io::Error::new(e.kind(), e.to_string()) };
+        }
+        csv::ErrorKind::Utf8 { err, .. } => format!("invalid UTF-8: {err}"),
+        _ => error.to_string(),
+    };
+    PlotError::Malformed { path: path.to_owned(), line, message }
+}
+
+/// One data record with its location, for error messages.
+struct Row<'a> {
+    path: &'a Path,
+    line: u64,
+    record: &'a StringRecord,
+}
+
+impl Row<'_> {
+    fn text(&self, col: Col) -> &str {
+        self.record.get(col.index).unwrap_or("")
+    }
+
+    fn parse_error(&self, col: Col, expected: &'static str) -> PlotError {
+        PlotError::Parse {
+            path: self.path.to_owned(),
+            line: self.line,
+            column: col.name.to_owned(),
+            value: self.text(col).to_owned(),
+            expected,
+        }
+    }
+
+    fn invalid(&self, col: Col, message: &str) -> PlotError {
+        PlotError::Invalid {
+            path: self.path.to_owned(),
+            line: self.line,
+            column: col.name.to_owned(),
+            message: format!("`{}` {message}", self.text(col)),
+        }
+    }
+
+    /// Any float, including `inf` and `NaN`.
+    fn number(&self, col: Col) -> Result<f64, PlotError> {
+        self.text(col).parse::<f64>().map_err(|_| self.parse_error(col, "a number"))
+    }
+
+    fn finite(&self, col: Col) -> Result<f64, PlotError> {
+        let value = self.number(col)?;
+        if value.is_finite() { Ok(value) } else { Err(self.invalid(col, "must be finite")) }
+    }
+
+    fn non_negative(&self, col: Col) -> Result<f64, PlotError> {
+        let value = self.number(col)?;
+        if value.is_finite() && value >= 0.0 {
+            // Normalise -0.0 so that values can be grouped by their bits.
+            Ok(value + 0.0)
+        } else {
+            Err(self.invalid(col, "must be finite and non-negative"))
+        }
+    }
+
+    fn integer(&self, col: Col) -> Result<u64, PlotError> {
+        self.text(col).parse::<u64>().map_err(|_| self.parse_error(col, "a non-negative integer"))
+    }
+
+    fn boolean(&self, col: Col) -> Result<bool, PlotError> {
+        match self.text(col) {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            _ => Err(self.parse_error(col, "a boolean (`true` or `false`)")),
+        }
+    }
+
+    fn law(&self, col: Col) -> Result<Law, PlotError> {
+        Law::from_key(self.text(col))
+            .ok_or_else(|| self.parse_error(col, "a law (`no-adaptation`, `euclidean`, `const-pullback` or `natural`)"))
+    }
+}

@@ -1,0 +1,185 @@
+//! Fig. 3: adaptation of an unknown payload on the last link, one column per
+//! payload case: mean RMS error per round (top) and the instantaneous RMS
+//! error over time (bottom), from `fig3/rounds.csv` and
+//! `fig3/timeseries.csv` (and `fig3/trials.csv`, if present, to leave out
+//! the rounds of diverged trials).
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::common::{
+    Drawn, Figure, Fonts, LegendEntry, bold, decimate, draw_band_series, draw_line, draw_mesh, err, expect_single,
+    frame, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis, log_bounds, nice_floor, save,
+};
+use super::csvdata::{Round, Sample, read_rounds, read_timeseries};
+use super::fig2::{RoundSeries, diverged_trials, round_points, round_series, round_ticks};
+use super::{Law, PlotError};
+
+/// The payload cases of the paper, in its panel order.
+const PAPER_CASES: [&str; 3] = ["Sphere", "Ellipsoid1", "Ellipsoid2"];
+
+/// Samples kept per time series after min/max decimation.
+const BUCKETS: usize = 1500;
+
+/// Samples `(t, value)` of a time series.
+type Points = Vec<(f64, f64)>;
+
+/// The data of one column (payload case).
+struct Column {
+    case: String,
+    rounds: Vec<RoundSeries>,
+    /// Per law: the decimated `(t, rms)` samples of the draw shown.
+    series: Vec<(Law, Points)>,
+}
+
+/// Renders `fig3` from `dir/rounds.csv` and `dir/timeseries.csv`.
+pub(crate) fn render(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let rounds_path = dir.join("rounds.csv");
+    let rounds = read_rounds(&rounds_path)?;
+    let samples = read_timeseries(&dir.join("timeseries.csv"))?;
+    let diverged = diverged_trials(dir)?;
+
+    let found: BTreeSet<&str> =
+        rounds.iter().map(|r| r.case.as_str()).chain(samples.iter().map(|s| s.case.as_str())).collect();
+    let mut cases: Vec<String> = PAPER_CASES.iter().filter(|c| found.contains(*c)).map(|c| (*c).to_owned()).collect();
+    cases.extend(found.iter().filter(|c| !PAPER_CASES.contains(c)).map(|c| (*c).to_owned()));
+
+    let mut columns = Vec::new();
+    for case in cases {
+        let case_rounds: Vec<&Round> = rounds.iter().filter(|r| r.case == case).collect();
+        for law in Law::ALL {
+            let context = format!("case `{case}`, law `{}`", law.key());
+            let gains = case_rounds.iter().filter(|r| r.law == law).map(|r| r.inv_gamma.to_string());
+            expect_single(&rounds_path, "inv_gamma", &context, gains)?;
+        }
+        let mut series = Vec::new();
+        for law in Law::ALL {
+            let of_law = || samples.iter().filter(|s| s.case == case && s.law == law);
+            let Some(draw) = of_law().map(|s| s.draw).min() else { continue };
+            let mut points: Vec<(f64, f64)> =
+                of_law().filter(|s| s.draw == draw).map(|s: &Sample| (s.t, s.rms_inst_deg)).collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series.push((law, decimate(&points, BUCKETS)));
+        }
+        columns.push(Column { rounds: round_series(&case_rounds, &diverged), case, series });
+    }
+    let several_draws = samples.iter().any(|s| s.draw != samples[0].draw);
+    save(&Fig3 { columns, several_draws }, &dir.join("fig3"))
+}
+
+struct Fig3 {
+    columns: Vec<Column>,
+    several_draws: bool,
+}
+
+impl Fig3 {
+    fn legend(&self) -> Vec<LegendEntry> {
+        Law::ALL
+            .into_iter()
+            .filter(|law| {
+                self.columns
+                    .iter()
+                    .any(|c| c.rounds.iter().any(|s| s.law == *law) || c.series.iter().any(|s| s.0 == *law))
+            })
+            .map(|law| {
+                let excluded = self.columns.iter().flat_map(|c| &c.rounds).filter(|s| s.law == law).map(|s| s.excluded);
+                LegendEntry::law(law, excluded.sum())
+            })
+            .collect()
+    }
+}
+
+impl Figure for Fig3 {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
+        let fonts = Fonts::MULTI;
+        let draws_note = if self.several_draws {
+            "Bottom: instantaneous RMS over joints of the lowest-numbered draw per case and law."
+        } else {
+            "Bottom: instantaneous RMS over joints of the tracking error."
+        };
+        let caption = [
+            "Top: mean RMS per round over draws (bands: 10th–90th percentile, if several draws).".to_owned(),
+            draws_note.to_owned(),
+        ];
+        let body =
+            frame(root, fonts, "Fig. 3: adaptation of an unknown payload on the last link", &self.legend(), &caption)?;
+        let panels = body.split_evenly((1, self.columns.len().max(1)));
+        for (i, (column, area)) in self.columns.iter().zip(&panels).enumerate() {
+            let letter = char::from(b'a' + (i % 26) as u8);
+            let header_h = (fonts.axis * 1.5) as u32;
+            let (header, rest) = area.split_vertically(header_h);
+            let w = header.dim_in_pixel().0 as i32;
+            header
+                .draw_text(
+                    &format!("({letter}) {}", column.case),
+                    &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
+                    (w / 2 + 40, header_h as i32 / 2),
+                )
+                .map_err(err)?;
+            let h = rest.dim_in_pixel().1;
+            let (top, bottom) = rest.split_vertically(h * 46 / 100);
+            draw_rounds(&top, column, fonts)?;
+            draw_time(&bottom, column, fonts)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_rounds<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, column: &Column, fonts: Fonts) -> Drawn {
+    let n = column.rounds.iter().flat_map(|s| s.rounds.last().map(|r| r.0)).max().unwrap_or(1);
+    let (y0, y1) =
+        log_bounds(column.rounds.iter().flat_map(|s| s.rounds.iter()).flat_map(|(_, s)| [s.p10, s.mean, s.p90]));
+    let ticks = if n <= 12 { round_ticks(n) } else { linear_ticks(1.0, f64::from(n), 6) };
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(8)
+        .margin_right(22)
+        .margin_top(6)
+        .margin_bottom(12)
+        .x_label_area_size(80)
+        .y_label_area_size(100)
+        .build_cartesian_2d(
+            lin_axis(0.5, f64::from(n) + 0.5, ticks),
+            log_axis(y0, y1, labels_for_height(area.dim_in_pixel().1 - 90, fonts)),
+        )
+        .map_err(err)?;
+    draw_mesh(&mut chart, fonts, "Round", "Mean RMS [deg]")?;
+    for s in &column.rounds {
+        draw_band_series(&mut chart, &round_points(s), law_color(s.law), law_marker(s.law), 1, 3)?;
+    }
+    Ok(())
+}
+
+fn draw_time<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, column: &Column, fonts: Fonts) -> Drawn {
+    let t_max = column.series.iter().flat_map(|s| s.1.last().map(|p| p.0)).fold(0.0, f64::max).max(1e-9);
+    let t_min = column.series.iter().flat_map(|s| s.1.first().map(|p| p.0)).fold(t_max, f64::min).min(0.0);
+    // Log axis: start a little below the 1st percentile of the positive
+    // values, and at most 5 decades below the maximum; smaller values
+    // (the error is 0 at the start) are drawn at the bottom edge.
+    let mut positive: Vec<f64> =
+        column.series.iter().flat_map(|s| s.1.iter().map(|p| p.1)).filter(|v| *v > 0.0).collect();
+    positive.sort_by(f64::total_cmp);
+    let (mut y0, y1) = log_bounds(positive.iter().copied());
+    if let (Some(&p1), Some(&max)) = (positive.get(positive.len() / 100), positive.last()) {
+        y0 = y0.max(nice_floor(p1 / 1.25)).max(nice_floor(max * 1e-5));
+    }
+    let mut chart = ChartBuilder::on(area)
+        .margin_left(8)
+        .margin_right(22)
+        .margin_top(6)
+        .x_label_area_size(80)
+        .y_label_area_size(100)
+        .build_cartesian_2d(
+            lin_axis(t_min, t_max, linear_ticks(t_min, t_max, 5)),
+            log_axis(y0, y1, labels_for_height(area.dim_in_pixel().1 - 90, fonts)),
+        )
+        .map_err(err)?;
+    draw_mesh(&mut chart, fonts, "Time [s]", "RMS error [deg]")?;
+    for (law, points) in &column.series {
+        draw_line(&mut chart, points, law_color(*law).stroke_width(3))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,313 @@
+//! Figure renderer for the reproduction of Lee, Wensing and Park,
+//! "A Natural Adaptive Control Law for Robot Manipulators" (ICRA 2018), sec. V.
+//!
+//! The renderer reads **CSV files only**: the sweeps (`nac-experiments`) write
+//! one folder per experiment under an output directory (default `target/nac`),
+//! and [`plot_all`] turns each folder that exists into PNG and SVG figures
+//! written next to the data:
+//!
+//! | folder  | reads                                         | writes                                   |
+//! |---------|-----------------------------------------------|------------------------------------------|
+//! | `fig1`  | `trials.csv`                                  | `fig1_rms.{png,svg}`, `fig1_consistency.{png,svg}` |
+//! | `fig2`  | `rounds.csv` (+ `trials.csv` if present)      | `fig2.{png,svg}`                         |
+//! | `fig3`  | `rounds.csv`, `timeseries.csv` (+ `trials.csv` if present) | `fig3.{png,svg}`            |
+//! | `gains` | `trials.csv`                                  | `gains.{png,svg}`                        |
+//!
+//! The column layout of each file is described in [`csvdata`]. Columns are
+//! found by header name, so extra columns are ignored. Every error names the
+//! file, the 1-based line (the header is line 1) and the column at fault.
+//!
+//! Statistics conventions (shared by all figures, see [`stats`]): lines are
+//! the mean over draws; shaded bands are the 10th-90th percentile over draws
+//! (linear interpolation between order statistics); trials flagged
+//! `diverged=true` are excluded from both and counted in the legend.
+//!
+//! Text is rendered with the DejaVu Sans font embedded in the `dejavu` crate,
+//! registered once under the family name `sans-serif`, so no system font
+//! library is needed.
+
+pub mod csvdata;
+pub mod stats;
+
+mod common;
+mod fig1;
+mod fig2;
+mod fig3;
+mod gains;
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Everything that can go wrong while reading the CSV files or writing the
+/// figures. Messages name the file and, where it applies, the 1-based line
+/// (the header is line 1, the first data row line 2) and the column.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A CSV file that the experiment folder needs is absent.
+    #[error("{}: file not found (required because the folder `{}` exists)", .path.display(), .path.parent().map_or_else(String::new, |p| p.display().to_string()))]
+    MissingFile {
+        /// The file that was looked for.
+        path: PathBuf,
+    },
+    /// Reading a file failed for another reason than its absence.
+    #[error("{}: {source}", .path.display())]
+    Io {
+        /// The file being read or written.
+        path: PathBuf,
+        /// The underlying IO error.
+        source: std::io::Error,
+    },
+    /// The header row lacks a column that the figure needs.
+    #[error("{} line 1: missing column `{column}` (header has: {header})", .path.display())]
+    MissingColumn {
+        /// The CSV file.
+        path: PathBuf,
+        /// The name of the missing column.
+        column: String,
+        /// The header as found, comma-separated.
+        header: String,
+    },
+    /// A field could not be parsed as the expected type.
+    #[error("{} line {line}: column `{column}`: cannot parse `{value}` as {expected}", .path.display())]
+    Parse {
+        /// The CSV file.
+        path: PathBuf,
+        /// 1-based line number of the record (header = line 1).
+        line: u64,
+        /// The column name.
+        column: String,
+        /// The offending text.
+        value: String,
+        /// What was expected, e.g. "a number".
+        expected: &'static str,
+    },
+    /// A field parsed but its value is not acceptable.
+    #[error("{} line {line}: column `{column}`: {message}", .path.display())]
+    Invalid {
+        /// The CSV file.
+        path: PathBuf,
+        /// 1-based line number of the record (header = line 1).
+        line: u64,
+        /// The column name.
+        column: String,
+        /// What is wrong with the value.
+        message: String,
+    },
+    /// The CSV structure itself is broken (wrong number of fields, bad UTF-8).
+    #[error("{} line {line}: {message}", .path.display())]
+    Malformed {
+        /// The CSV file.
+        path: PathBuf,
+        /// 1-based line number where the problem was found.
+        line: u64,
+        /// Description from the CSV parser.
+        message: String,
+    },
+    /// The file has a header but no data row.
+    #[error("{}: no data rows", .path.display())]
+    Empty {
+        /// The CSV file.
+        path: PathBuf,
+    },
+    /// The rows are individually valid but do not fit the figure, e.g. one
+    /// law appears with several adaptation gains in an experiment that expects
+    /// one.
+    #[error("{}: {message}", .path.display())]
+    Inconsistent {
+        /// The CSV file.
+        path: PathBuf,
+        /// What does not fit.
+        message: String,
+    },
+    /// Drawing or encoding a figure failed.
+    #[error("cannot render {}: {message}", .path.display())]
+    Render {
+        /// The figure file being written.
+        path: PathBuf,
+        /// The plotting backend's message.
+        message: String,
+    },
+    /// The embedded font could not be registered with plotters.
+    #[error("cannot register the embedded DejaVu Sans font with plotters")]
+    Font,
+}
+
+/// One of the four adaptation laws compared in the paper, in the paper's
+/// order (which is also the plotting order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Law {
+    /// Fixed estimate, `Phi_hat(t) = Phi_hat(0)`.
+    NoAdaptation,
+    /// Constant identity gain, `dPhi/dt = -(1/gamma) b`.
+    Euclidean,
+    /// Constant gain from the pullback metric at the initial estimate.
+    ConstPullback,
+    /// The natural adaptation law, eq. (27).
+    Natural,
+}
+
+impl Law {
+    /// All laws in plotting order.
+    pub const ALL: [Law; 4] = [Law::NoAdaptation, Law::Euclidean, Law::ConstPullback, Law::Natural];
+
+    /// The identifier used in the CSV `law` column, e.g. `const-pullback`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Law::NoAdaptation => "no-adaptation",
+            Law::Euclidean => "euclidean",
+            Law::ConstPullback => "const-pullback",
+            Law::Natural => "natural",
+        }
+    }
+
+    /// Parses the identifier of the CSV `law` column (exact match).
+    pub fn from_key(key: &str) -> Option<Law> {
+        Law::ALL.into_iter().find(|law| law.key() == key)
+    }
+
+    /// The legend label used in the paper, e.g. `Const. pullback`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Law::NoAdaptation => "No-adaptation",
+            Law::Euclidean => "Euclidean",
+            Law::ConstPullback => "Const. pullback",
+            Law::Natural => "Natural",
+        }
+    }
+
+    /// The paper's adaptation speed `1/gamma` for this law (sec. V), or `None`
+    /// for [`Law::NoAdaptation`], which does not adapt.
+    pub fn paper_inv_gamma(self) -> Option<f64> {
+        match self {
+            Law::NoAdaptation => None,
+            Law::Euclidean => Some(5e-5),
+            Law::ConstPullback | Law::Natural => Some(1.0),
+        }
+    }
+}
+
+/// One experiment folder under the output directory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Experiment {
+    /// Fig. 1: tracking error and consistency versus noise level.
+    Fig1,
+    /// Fig. 2: tracking error over a sequence of rounds of varied amplitude.
+    Fig2,
+    /// Fig. 3: adaptation of an unknown payload on the last link.
+    Fig3,
+    /// Sensitivity of the tracking error to the adaptation gain `1/gamma`.
+    Gains,
+}
+
+impl Experiment {
+    /// All experiments, in the order [`plot_all`] renders them.
+    pub const ALL: [Experiment; 4] = [Experiment::Fig1, Experiment::Fig2, Experiment::Fig3, Experiment::Gains];
+
+    /// The folder name under the output directory (`fig1`, ..., `gains`).
+    pub fn dir_name(self) -> &'static str {
+        match self {
+            Experiment::Fig1 => "fig1",
+            Experiment::Fig2 => "fig2",
+            Experiment::Fig3 => "fig3",
+            Experiment::Gains => "gains",
+        }
+    }
+}
+
+/// Renders the figures of every experiment folder that exists under
+/// `out_dir` and returns the paths written (PNG and SVG of each figure).
+///
+/// Folders that do not exist are skipped without error; a folder that exists
+/// but lacks a required CSV, or holds a malformed one, is an error.
+pub fn plot_all(out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    for experiment in Experiment::ALL {
+        if out_dir.join(experiment.dir_name()).is_dir() {
+            written.extend(plot_experiment(out_dir, experiment)?);
+        }
+    }
+    Ok(written)
+}
+
+/// Renders the figures of one experiment from `out_dir/<folder>/*.csv` into
+/// the same folder and returns the paths written. Unlike [`plot_all`], a
+/// missing folder is an error (its CSV files are reported missing).
+pub fn plot_experiment(out_dir: &Path, experiment: Experiment) -> Result<Vec<PathBuf>, PlotError> {
+    register_fonts()?;
+    let dir = out_dir.join(experiment.dir_name());
+    match experiment {
+        Experiment::Fig1 => fig1::render(&dir),
+        Experiment::Fig2 => fig2::render(&dir),
+        Experiment::Fig3 => fig3::render(&dir),
+        Experiment::Gains => gains::render(&dir),
+    }
+}
+
+/// Registers DejaVu Sans (regular, bold, oblique) under the family
+/// `sans-serif`, once per process.
+fn register_fonts() -> Result<(), PlotError> {
+    use plotters::style::{FontStyle, register_font};
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold()).is_ok()
+            && register_font("sans-serif", FontStyle::Oblique, dejavu::sans::oblique()).is_ok()
+            && register_font("sans-serif", FontStyle::Italic, dejavu::sans::oblique()).is_ok()
+    });
+    if ok { Ok(()) } else { Err(PlotError::Font) }
+}
+
+/// Usage of the `plot` subcommand.
+pub const PLOT_HELP: &str = "\
+cargo xtask plot [--out DIR]
+
+Renders the figures (PNG and SVG) of every experiment folder found under DIR
+(fig1, fig2, fig3, gains) from its CSV files, and prints the files written.
+
+Options:
+  --out DIR   output directory of the sweeps [default: target/nac under the
+              workspace root]
+  -h, --help  print this help
+";
+
+/// The default output directory: `target/nac` under the workspace root
+/// (the parent of the `xtask` crate), independent of the current directory.
+pub fn default_out_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap_or_else(|| Path::new(".")).join("target").join("nac")
+}
+
+/// Entry point of `cargo xtask plot [--out DIR]`; `args` are the arguments
+/// after `plot`. Prints each file written, one per line, on stdout.
+///
+/// Returns an error message (for stderr) on bad arguments, when no
+/// experiment folder exists under the output directory, or when plotting
+/// fails.
+pub fn run_plot(args: &[String]) -> Result<(), String> {
+    let mut out_dir = None;
+    let mut iter = args.iter();
+    while let Some(arg) = iter.next() {
+        match arg.as_str() {
+            "-h" | "--help" => {
+                print!("{PLOT_HELP}");
+                return Ok(());
+            }
+            "--out" => match iter.next() {
+                Some(dir) => out_dir = Some(PathBuf::from(dir)),
+                None => return Err(format!("`--out` needs a directory\n\n{PLOT_HELP}")),
+            },
+            other => match other.strip_prefix("--out=") {
+                Some(dir) => out_dir = Some(PathBuf::from(dir)),
+                None => return Err(format!("unexpected argument `{other}`\n\n{PLOT_HELP}")),
+            },
+        }
+    }
+    let out_dir = out_dir.unwrap_or_else(default_out_dir);
+    let written = plot_all(&out_dir).map_err(|e| e.to_string())?;
+    if written.is_empty() {
+        return Err(format!("nothing to plot: none of fig1, fig2, fig3, gains exists under {}", out_dir.display()));
+    }
+    for path in &written {
+        println!("{}", path.display());
+    }
+    Ok(())
+}
