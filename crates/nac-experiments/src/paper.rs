@@ -1,0 +1,158 @@
+//! The paper's experiments (sec. V, Figures 1-3) and our gain study, as
+//! values of [`Experiment`].
+
+use crate::ExperimentError;
+use crate::spec::{
+    Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectorySpec,
+};
+
+/// The bundled WAM, relative to the workspace root.
+pub const WAM_URDF: &str = "assets/robots/wam7.urdf";
+
+/// Names of the built-in experiments, in the order `all` runs them.
+pub const BUILT_IN: [&str; 4] = ["fig1", "fig2", "fig3", "gains"];
+
+const PAPER_LAWS: [&str; 4] = ["no-adaptation", "euclidean", "const-pullback", "natural"];
+
+fn laws() -> Vec<String> {
+    PAPER_LAWS.iter().map(|s| s.to_string()).collect()
+}
+
+fn base(name: &str, description: &str) -> Experiment {
+    Experiment {
+        name: name.to_string(),
+        description: description.to_string(),
+        seed: 2018,
+        robot: WAM_URDF.to_string(),
+        laws: laws(),
+        draws: 100,
+        adapted: Adapted::All,
+        controller: ControllerSpec::SlotineLi { lambda: 10.0 },
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 4] },
+        cases: Cases::Noise { sigmas: vec![0.4] },
+        gains: GainSpec::default(),
+        sim: SimSpec::default(),
+        timeseries_every: None,
+    }
+}
+
+/// Figure 1: RMS error versus the noise of the initial estimate,
+/// `sigma = 0.05, 0.10, ..., 0.40`, 100 draws each, all links adapted,
+/// `A = 0.8 rad`, `T = 5 s`. The paper does not give the run length; we run
+/// 4 rounds (20 s), long enough for the adaptive laws to settle.
+pub fn fig1() -> Experiment {
+    Experiment {
+        cases: Cases::Noise { sigmas: (1..=8).map(|k| k as f64 * 0.05).map(|s| (s * 100.0).round() / 100.0).collect() },
+        ..base("fig1", "RMS tracking error versus noise on the initial estimate (paper Fig. 1)")
+    }
+}
+
+/// Figure 2: `sigma = 0.4`, rounds of amplitude 0.4, 0.6, 0.8, 1.0, 1.2 rad
+/// in sequence, repeated 3 times, adaptation carried across rounds.
+pub fn fig2() -> Experiment {
+    let seq = [0.4, 0.6, 0.8, 1.0, 1.2];
+    Experiment {
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: seq.iter().cycle().take(15).copied().collect() },
+        ..base(
+            "fig2",
+            "Per-round RMS error over a varied sequence of trajectory amplitudes at sigma = 0.4 (paper Fig. 2)",
+        )
+    }
+}
+
+/// The payloads of Figure 3 and the initial guess, centred 0.1 m beyond the
+/// tool plate along its z axis (the paper does not say where the load sits;
+/// see docs/results.md). `Ellipsoid2` is offset by (0.05, 0.04, -0.07) m from
+/// the guess, as in the paper.
+pub fn fig3_payloads() -> (PayloadSpec, Vec<PayloadSpec>) {
+    let at = [0.0, 0.0, 0.1];
+    let guess = PayloadSpec {
+        name: "guess".into(),
+        mass: 1.0,
+        shape: ShapeSpec::Sphere { radius: 0.1 },
+        center: at,
+        rpy: [0.0; 3],
+    };
+    let payloads = vec![
+        PayloadSpec {
+            name: "Sphere".into(),
+            mass: 3.0,
+            shape: ShapeSpec::Sphere { radius: 0.05 },
+            center: at,
+            rpy: [0.0; 3],
+        },
+        PayloadSpec {
+            name: "Ellipsoid1".into(),
+            mass: 3.0,
+            shape: ShapeSpec::Ellipsoid { semi_axes: [0.0323, 0.3227, 0.0323] },
+            center: at,
+            rpy: [0.0; 3],
+        },
+        PayloadSpec {
+            name: "Ellipsoid2".into(),
+            mass: 3.0,
+            shape: ShapeSpec::Ellipsoid { semi_axes: [0.1375, 0.2165, 0.1082] },
+            center: [0.05, 0.04, 0.1 - 0.07],
+            rpy: [0.0; 3],
+        },
+    ];
+    (guess, payloads)
+}
+
+/// Figure 3: only the last link adapted, 3 kg payloads against a 1 kg sphere
+/// guess, 20 rounds of amplitude 0.8 rad; per-round RMS and the
+/// instantaneous RMS time series (every 10 ms).
+pub fn fig3() -> Experiment {
+    let (guess, payloads) = fig3_payloads();
+    Experiment {
+        draws: 1,
+        adapted: Adapted::Last,
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 20] },
+        cases: Cases::Payload { frame: "tool_plate_link".into(), guess, payloads },
+        timeseries_every: Some(10),
+        ..base("fig3", "Adaptation of the last link to unknown 3 kg payloads from a 1 kg sphere guess (paper Fig. 3)")
+    }
+}
+
+/// Our gain study (not the paper's): RMS error versus `1/gamma` over a log
+/// grid from 1/100 to 100 times each law's paper value, at `sigma = 0.2` and
+/// `0.4`, 10 draws per point, 4 rounds.
+pub fn gains() -> Experiment {
+    Experiment {
+        draws: 10,
+        cases: Cases::Noise { sigmas: vec![0.2, 0.4] },
+        gains: GainSpec {
+            inv_gamma: Default::default(),
+            grid: Some((-4..=4).map(|k| 10f64.powf(k as f64 / 2.0)).collect()),
+        },
+        ..base("gains", "Sensitivity of each law to its single gain 1/gamma (ours, not in the paper)")
+    }
+}
+
+/// A built-in experiment by name.
+///
+/// # Errors
+/// [`ExperimentError::UnknownExperiment`] listing the known names.
+pub fn built_in(name: &str) -> Result<Experiment, ExperimentError> {
+    match name {
+        "fig1" => Ok(fig1()),
+        "fig2" => Ok(fig2()),
+        "fig3" => Ok(fig3()),
+        "gains" => Ok(gains()),
+        _ => Err(ExperimentError::UnknownExperiment { name: name.to_string(), known: BUILT_IN.join(", ") }),
+    }
+}
+
+/// A reduced version for a quick look (about a minute for all four on two
+/// cores): few draws, fewer rounds, a coarser gain grid. Same seeds, so its
+/// trials are a subset-like sample of the full study, not the same numbers.
+pub fn quick(mut e: Experiment) -> Experiment {
+    e.draws = e.draws.min(if e.gains.grid.is_some() { 2 } else { 3 });
+    if e.trajectory.amplitudes.len() > 15 {
+        e.trajectory.amplitudes.truncate(4);
+    }
+    if let Some(grid) = &mut e.gains.grid {
+        *grid = grid.iter().copied().step_by(2).collect();
+    }
+    e
+}

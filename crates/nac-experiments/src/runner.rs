@@ -1,0 +1,260 @@
+//! Running an experiment: trials on rayon workers, written in order as they
+//! finish, resumable, and splittable into shards.
+
+use crate::ExperimentError;
+use crate::error::io;
+use crate::output::{Table, Writer, filter_table, merge_tables, repair_and_read_trials, rows};
+use crate::spec::Experiment;
+use crate::trial::{Trial, TrialOutput, enumerate, run_trial};
+use nac_multibody::Model;
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+/// A slice `K/N` of an experiment's trials: those whose index is `K-1`
+/// modulo `N` (round robin, so shards get similar work).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, from 1.
+    pub k: usize,
+    /// Number of shards.
+    pub n: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (k, n) = s.split_once('/').ok_or_else(|| format!("shard `{s}` must look like K/N, e.g. 3/8"))?;
+        let k: usize = k.trim().parse().map_err(|_| format!("shard `{s}`: K is not a number"))?;
+        let n: usize = n.trim().parse().map_err(|_| format!("shard `{s}`: N is not a number"))?;
+        if n == 0 || k == 0 || k > n {
+            return Err(format!("shard `{s}`: need 1 <= K <= N"));
+        }
+        Ok(Shard { k, n })
+    }
+}
+
+impl Shard {
+    /// Whether trial `index` belongs to this shard.
+    pub fn contains(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+
+    /// The folder this shard writes to under the output folder.
+    pub fn dir(&self, out: &Path) -> PathBuf {
+        out.join("shards").join(format!("{}-of-{}", self.k, self.n))
+    }
+}
+
+/// How to run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Worker threads (`0`: rayon's default, one per core).
+    pub threads: usize,
+    /// Run only this shard (into `<out>/shards/K-of-N/`).
+    pub shard: Option<Shard>,
+    /// Stop after this many new trials (for tests of interruption).
+    pub max_new_trials: Option<usize>,
+}
+
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunReport {
+    /// The experiment's folder.
+    pub dir: PathBuf,
+    /// Trials of this (shard of the) experiment.
+    pub total: usize,
+    /// Trials found already done and skipped.
+    pub skipped: usize,
+    /// Trials run now.
+    pub ran: usize,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+}
+
+/// The folder an experiment writes to.
+pub fn experiment_dir(out: &Path, exp: &Experiment, shard: Option<Shard>) -> PathBuf {
+    match shard {
+        Some(s) => s.dir(out).join(&exp.name),
+        None => out.join(&exp.name),
+    }
+}
+
+/// Runs `exp` on the true model `robot`, writing under `out`. Trials already
+/// in the folder's `trials.csv` are kept and skipped; the rest run on
+/// `options.threads` rayon workers and are written in enumeration order as
+/// they finish, so an interrupted run loses at most the trials in flight and
+/// a rerun completes it to exactly the same files. `progress(done, total)` is
+/// called after each trial is written.
+///
+/// # Errors
+/// [`ExperimentError::Mismatch`] if the folder holds another configuration's
+/// results; I/O errors; [`ExperimentError::Trial`] if a trial cannot be set up.
+pub fn run(
+    exp: &Experiment,
+    robot: &Model,
+    out: &Path,
+    options: &RunOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<RunReport, ExperimentError> {
+    let start = Instant::now();
+    exp.validate()?;
+    let dir = experiment_dir(out, exp, options.shard);
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    check_manifest(&dir, exp)?;
+
+    let trials: Vec<Trial> =
+        enumerate(exp)?.into_iter().filter(|t| options.shard.is_none_or(|s| s.contains(t.index))).collect();
+    let tables: Vec<Table> =
+        Table::ALL.into_iter().filter(|t| *t != Table::Timeseries || exp.timeseries_every.is_some()).collect();
+
+    // Resume: the committed trials must be a prefix of this shard's order.
+    let done = repair_and_read_trials(&dir.join(Table::Trials.file()), Table::Trials.header())?;
+    for (k, &i) in done.iter().enumerate() {
+        if trials.get(k).map(|t| t.index) != Some(i) {
+            return Err(ExperimentError::Mismatch {
+                path: dir.join(Table::Trials.file()),
+                message: format!(
+                    "row {} holds trial {i}, expected trial {:?} of this experiment and shard",
+                    k + 2,
+                    trials.get(k).map(|t| t.index)
+                ),
+            });
+        }
+    }
+    let keep: HashSet<usize> = done.iter().copied().collect();
+    for t in &tables {
+        if *t != Table::Trials {
+            filter_table(&dir.join(t.file()), &keep)?;
+        }
+    }
+    let mut writer = Writer::open(&dir, &tables)?;
+    let skipped = done.len();
+    let mut todo: Vec<Trial> = trials[skipped..].to_vec();
+    if let Some(max) = options.max_new_trials {
+        todo.truncate(max);
+    }
+    let total = trials.len();
+    progress(skipped, total);
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+        .map_err(|e| ExperimentError::Invalid { experiment: exp.name.clone(), message: format!("thread pool: {e}") })?;
+    let (tx, rx) = mpsc::channel::<(usize, Result<TrialOutput, ExperimentError>)>();
+    let n_todo = todo.len();
+    let stop = AtomicBool::new(false);
+    let result = std::thread::scope(|scope| -> Result<(), ExperimentError> {
+        let todo = &todo;
+        let stop = &stop;
+        scope.spawn(move || {
+            pool.install(|| {
+                use rayon::prelude::*;
+                todo.par_iter().enumerate().for_each_with(tx, |tx, (pos, trial)| {
+                    if stop.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    // The receiver only goes away on error; then the rest is moot.
+                    let _ = tx.send((pos, run_trial(exp, robot, trial)));
+                });
+            });
+        });
+        let fail = |e: ExperimentError| {
+            stop.store(true, Ordering::Relaxed);
+            e
+        };
+        // Reorder buffer: write position `next` as soon as it is here.
+        let mut pending: BTreeMap<usize, TrialOutput> = BTreeMap::new();
+        let mut next = 0;
+        for (pos, res) in rx.iter() {
+            pending.insert(pos, res.map_err(fail)?);
+            while let Some(out) = pending.remove(&next) {
+                writer.write(&rows(&exp.name, &out)).map_err(fail)?;
+                next += 1;
+                progress(skipped + next, total);
+            }
+            if next == n_todo {
+                break;
+            }
+        }
+        Ok(())
+    });
+    result?;
+    Ok(RunReport { dir, total, skipped, ran: n_todo, wall_seconds: start.elapsed().as_secs_f64() })
+}
+
+/// Writes `experiment.toml`, or checks that the one there is this experiment.
+fn check_manifest(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
+    let path = dir.join("experiment.toml");
+    let text = exp.to_toml();
+    if path.exists() {
+        let old = std::fs::read_to_string(&path).map_err(io(&path))?;
+        if old != text {
+            return Err(ExperimentError::Mismatch {
+                path,
+                message: format!(
+                    "this folder holds results of a different configuration of `{}`; use another --out folder or delete it",
+                    exp.name
+                ),
+            });
+        }
+    } else {
+        std::fs::write(&path, text).map_err(io(&path))?;
+    }
+    Ok(())
+}
+
+/// Joins the shards of `exp` found under `<out>/shards/` into
+/// `<out>/<experiment>/`, after checking that they are all there, all
+/// complete, and of the same configuration. Returns the number of trials.
+///
+/// # Errors
+/// [`ExperimentError::Mismatch`] for missing, incomplete or foreign shards.
+pub fn merge(exp: &Experiment, out: &Path) -> Result<usize, ExperimentError> {
+    let root = out.join("shards");
+    let entries = std::fs::read_dir(&root).map_err(io(&root))?;
+    let mut found: Vec<(Shard, PathBuf)> = Vec::new();
+    for e in entries {
+        let e = e.map_err(io(&root))?;
+        let name = e.file_name().to_string_lossy().to_string();
+        let Some(shard) = name.split_once("-of-").and_then(|(k, n)| format!("{k}/{n}").parse::<Shard>().ok()) else {
+            continue;
+        };
+        let dir = e.path().join(&exp.name);
+        if dir.exists() {
+            found.push((shard, dir));
+        }
+    }
+    let mismatch = |message: String| ExperimentError::Mismatch { path: root.clone(), message };
+    let Some(n) = found.first().map(|(s, _)| s.n) else {
+        return Err(mismatch(format!("no shards of `{}` found", exp.name)));
+    };
+    if found.iter().any(|(s, _)| s.n != n) {
+        return Err(mismatch(format!("shards of `{}` were made with different N", exp.name)));
+    }
+    found.sort_by_key(|(s, _)| s.k);
+    let ks: Vec<usize> = found.iter().map(|(s, _)| s.k).collect();
+    if ks != (1..=n).collect::<Vec<_>>() {
+        return Err(mismatch(format!("shards of `{}`: found {ks:?} of 1..={n}", exp.name)));
+    }
+    let all = enumerate(exp)?;
+    for (shard, dir) in &found {
+        check_manifest(dir, exp)?;
+        let want = all.iter().filter(|t| shard.contains(t.index)).count();
+        let have = repair_and_read_trials(&dir.join(Table::Trials.file()), Table::Trials.header())?.len();
+        if have != want {
+            return Err(mismatch(format!(
+                "shard {}/{} of `{}` is incomplete: {have} of {want} trials",
+                shard.k, n, exp.name
+            )));
+        }
+    }
+    let dest = out.join(&exp.name);
+    std::fs::create_dir_all(&dest).map_err(io(&dest))?;
+    check_manifest(&dest, exp)?;
+    let dirs: Vec<PathBuf> = found.into_iter().map(|(_, d)| d).collect();
+    merge_tables(&dirs, &dest)
+}

@@ -1,0 +1,2 @@
+//! Summary statistics of finished experiments, and the paper's claims
+//! checked against them (for `summary.md`).

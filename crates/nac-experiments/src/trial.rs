@@ -1,0 +1,172 @@
+//! Trials: the enumeration of an experiment into independent runs, their
+//! seeds, and running one.
+
+use crate::ExperimentError;
+use crate::spec::{Cases, Experiment};
+use nac_control::{
+    Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimOutcome, perturbed_estimate, simulate,
+};
+use nac_multibody::Model;
+use rand::SeedableRng;
+
+/// One run: a case (noise level or payload), a law with its gain, a draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trial {
+    /// Position in the experiment's enumeration (the trial's identity).
+    pub index: usize,
+    /// Index of the case in the experiment's case list.
+    pub case_index: usize,
+    /// Case label: empty for noise sweeps, the payload name otherwise.
+    pub case: String,
+    /// Noise level of the initial estimate (0 for payload cases).
+    pub sigma: f64,
+    /// The law.
+    pub law: AdaptationLaw,
+    /// Its `1/gamma`.
+    pub inv_gamma: f64,
+    /// The draw, from 0.
+    pub draw: usize,
+    /// The seed of this draw's noise: a function of the experiment seed, the
+    /// case and the draw only, so every law (and gain) of a draw starts from
+    /// the same estimate.
+    pub seed: u64,
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014): a fixed, well-mixed hash of the
+/// seed and the trial coordinates.
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of draw `draw` of case `case` in an experiment seeded `seed`.
+pub fn draw_seed(seed: u64, case: usize, draw: usize) -> u64 {
+    splitmix(splitmix(splitmix(seed) ^ case as u64) ^ draw as u64)
+}
+
+/// Every trial of `exp`, in a fixed order: case, then gain multiplier, then
+/// draw, then law.
+///
+/// # Errors
+/// [`ExperimentError::Invalid`] for unknown law names.
+pub fn enumerate(exp: &Experiment) -> Result<Vec<Trial>, ExperimentError> {
+    let laws = exp.adaptation_laws()?;
+    let cases: Vec<(String, f64)> = match &exp.cases {
+        Cases::Noise { sigmas } => sigmas.iter().map(|&s| (String::new(), s)).collect(),
+        Cases::Payload { payloads, .. } => payloads.iter().map(|p| (p.name.clone(), 0.0)).collect(),
+    };
+    let grid = exp.gains.grid.clone().unwrap_or_else(|| vec![1.0]);
+    let mut out = Vec::new();
+    for (case_index, (case, sigma)) in cases.iter().enumerate() {
+        for (g, mult) in grid.iter().enumerate() {
+            for draw in 0..exp.draws {
+                for &law in &laws {
+                    let adaptive = law != AdaptationLaw::NoAdaptation;
+                    if !adaptive && g > 0 {
+                        continue; // no gain to vary
+                    }
+                    let inv_gamma = if adaptive { exp.inv_gamma(law) * mult } else { 0.0 };
+                    out.push(Trial {
+                        index: out.len(),
+                        case_index,
+                        case: case.clone(),
+                        sigma: *sigma,
+                        law,
+                        inv_gamma,
+                        draw,
+                        seed: draw_seed(exp.seed, case_index, draw),
+                    });
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// What one trial produced.
+#[derive(Clone, Debug)]
+pub struct TrialOutput {
+    /// The trial.
+    pub trial: Trial,
+    /// The simulation outcome.
+    pub outcome: SimOutcome,
+    /// How many link estimates were redrawn for consistency.
+    pub redraws: usize,
+}
+
+/// The true model and the initial estimate of a trial.
+///
+/// # Errors
+/// [`ExperimentError::Trial`] if a payload cannot be attached.
+pub fn models(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<(Model, Model, usize), ExperimentError> {
+    let fail = |message: String| ExperimentError::Trial { experiment: exp.name.clone(), trial: trial.index, message };
+    let links = exp.adapted_links(robot.nv())?;
+    match &exp.cases {
+        Cases::Noise { .. } => {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(trial.seed);
+            let (estimate, redraws) = perturbed_estimate(robot, &links, trial.sigma, &mut rng);
+            Ok((robot.clone(), estimate, redraws))
+        }
+        Cases::Payload { frame, guess, payloads } => {
+            let spec = &payloads[trial.case_index];
+            let mut truth = robot.clone();
+            spec.to_payload(frame).attach_to(&mut truth).map_err(|e| fail(e.to_string()))?;
+            // The estimate: the adapted links as known without the load, plus the guess.
+            let mut estimate = robot.clone();
+            guess.to_payload(frame).attach_to(&mut estimate).map_err(|e| fail(e.to_string()))?;
+            Ok((truth, estimate, 0))
+        }
+    }
+}
+
+/// Runs one trial to completion (or divergence).
+///
+/// # Errors
+/// [`ExperimentError::Trial`] if the controller cannot be set up.
+pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialOutput, ExperimentError> {
+    let fail = |message: String| ExperimentError::Trial { experiment: exp.name.clone(), trial: trial.index, message };
+    let (truth, estimate, redraws) = models(exp, robot, trial)?;
+    let links = exp.adapted_links(robot.nv())?;
+    let config = exp.sim_config()?;
+    let adaptation = Adaptation::new(trial.law, trial.inv_gamma, &estimate, &links).map_err(|e| fail(e.to_string()))?;
+    let law = exp.control_law(robot.nv());
+    let mut controller = AdaptiveController::new(law, adaptation, estimate, 1.0 / config.control_rate)
+        .map_err(|e| fail(e.to_string()))?;
+    let mut plant = Plant::new(truth, config.integrator);
+    let reference = Reference::Rounds { period: exp.trajectory.period, amplitudes: exp.trajectory.amplitudes.clone() };
+    let outcome = simulate(&mut plant, &mut controller, &reference, &config).map_err(|e| fail(e.to_string()))?;
+    Ok(TrialOutput { trial: trial.clone(), outcome, redraws })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper;
+
+    #[test]
+    fn enumeration_sizes_and_pairing() {
+        let t = enumerate(&paper::fig1()).unwrap();
+        assert_eq!(t.len(), 8 * 100 * 4);
+        assert!(t.iter().enumerate().all(|(i, x)| x.index == i));
+        // The four laws of a draw share the seed; different draws do not.
+        assert!(t[0..4].iter().all(|x| x.seed == t[0].seed));
+        assert_ne!(t[0].seed, t[4].seed);
+        let g = enumerate(&paper::gains()).unwrap();
+        // 2 sigmas x (9 gains x 10 draws x 3 adaptive laws + 10 draws of no-adaptation)
+        assert_eq!(g.len(), 2 * (9 * 10 * 3 + 10));
+        let f3 = enumerate(&paper::fig3()).unwrap();
+        assert_eq!(f3.len(), 3 * 4);
+        assert_eq!(f3[4].case, "Ellipsoid1");
+    }
+
+    #[test]
+    fn seeds_are_fixed_functions_of_the_coordinates() {
+        assert_eq!(draw_seed(2018, 0, 0), draw_seed(2018, 0, 0));
+        assert_ne!(draw_seed(2018, 0, 1), draw_seed(2018, 1, 0));
+        assert_ne!(draw_seed(2018, 0, 0), draw_seed(2019, 0, 0));
+        // A fixed value, so that a change of the mixing function is noticed.
+        assert_eq!(splitmix(0), 0xE220_A839_7B1D_CDAF);
+    }
+}

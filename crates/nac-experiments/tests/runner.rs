@@ -1,0 +1,182 @@
+//! The sweep machinery: determinism across thread counts, resume after an
+//! interrupted run, shards merging to the unsharded result, and errors.
+
+use nac_experiments::*;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("nac-exp-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small but complete experiment: 2 noise levels x 3 draws x 4 laws, one
+/// short round, with a time series.
+fn small() -> Experiment {
+    let mut e = paper::fig1();
+    e.name = "small".into();
+    e.draws = 3;
+    e.cases = Cases::Noise { sigmas: vec![0.1, 0.4] };
+    e.trajectory = TrajectorySpec { period: 1.0, amplitudes: vec![0.3, 0.2] };
+    e.timeseries_every = Some(50);
+    e
+}
+
+fn read(dir: &Path, file: &str) -> String {
+    std::fs::read_to_string(dir.join(file)).unwrap()
+}
+
+fn files(dir: &Path) -> Vec<String> {
+    ["trials.csv", "rounds.csv", "timeseries.csv", "experiment.toml"].iter().map(|f| read(dir, f)).collect()
+}
+
+fn run_to(exp: &Experiment, out: &Path, options: &RunOptions) -> RunReport {
+    let robot = load_robot(exp, &root()).unwrap();
+    run(exp, &robot, out, options, &mut |_, _| {}).unwrap()
+}
+
+#[test]
+fn same_seed_gives_identical_files_whatever_the_thread_count() {
+    let exp = small();
+    let (a, b) = (tmp("det1"), tmp("det2"));
+    let ra = run_to(&exp, &a, &RunOptions { threads: 1, ..RunOptions::default() });
+    let rb = run_to(&exp, &b, &RunOptions { threads: 2, ..RunOptions::default() });
+    assert_eq!((ra.total, ra.ran), (24, 24));
+    assert_eq!(rb.ran, 24);
+    assert_eq!(files(&a.join("small")), files(&b.join("small")));
+    let trials = read(&a.join("small"), "trials.csv");
+    assert_eq!(trials.lines().count(), 25);
+    assert!(trials.starts_with(TRIALS_HEADER));
+    // Per-round rows: 2 rounds per trial.
+    assert_eq!(read(&a.join("small"), "rounds.csv").lines().count(), 1 + 48);
+    // A different seed changes the numbers.
+    let c = tmp("det3");
+    let mut other = exp.clone();
+    other.seed += 1;
+    run_to(&other, &c, &RunOptions::default());
+    assert_ne!(read(&c.join("small"), "trials.csv"), trials);
+}
+
+#[test]
+fn an_interrupted_sweep_resumes_without_loss_or_duplication() {
+    let exp = small();
+    let full = tmp("full");
+    run_to(&exp, &full, &RunOptions::default());
+    let part = tmp("part");
+    // Stop after 7 trials, as if killed...
+    let r = run_to(&exp, &part, &RunOptions { max_new_trials: Some(7), threads: 2, ..RunOptions::default() });
+    assert_eq!(r.ran, 7);
+    // ...in the middle of writing: the next trial's rounds are on disk but not
+    // its trials row, and a trials row is cut in half.
+    let dir = part.join("small");
+    let full_rounds = read(&full.join("small"), "rounds.csv");
+    let extra: String = full_rounds.lines().filter(|l| l.starts_with("7,")).map(|l| format!("{l}\n")).collect();
+    std::fs::write(dir.join("rounds.csv"), read(&dir, "rounds.csv") + &extra).unwrap();
+    let full_trials = read(&full.join("small"), "trials.csv");
+    let row7 = full_trials.lines().find(|l| l.starts_with("7,")).unwrap();
+    std::fs::write(dir.join("trials.csv"), read(&dir, "trials.csv") + &row7[..row7.len() / 2]).unwrap();
+    let r = run_to(&exp, &part, &RunOptions::default());
+    assert_eq!((r.skipped, r.ran), (7, 17));
+    assert_eq!(files(&dir), files(&full.join("small")));
+    // Running again does nothing.
+    let r = run_to(&exp, &part, &RunOptions::default());
+    assert_eq!((r.skipped, r.ran), (24, 0));
+    assert_eq!(files(&dir), files(&full.join("small")));
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_result() {
+    let exp = small();
+    let whole = tmp("whole");
+    run_to(&exp, &whole, &RunOptions::default());
+    let sharded = tmp("sharded");
+    for k in 1..=3 {
+        let r = run_to(&exp, &sharded, &RunOptions { shard: Some(Shard { k, n: 3 }), ..RunOptions::default() });
+        assert_eq!(r.total, 8);
+    }
+    assert_eq!(merge(&exp, &sharded).unwrap(), 24);
+    assert_eq!(files(&sharded.join("small")), files(&whole.join("small")));
+}
+
+#[test]
+fn incomplete_or_missing_shards_are_refused() {
+    let exp = small();
+    let out = tmp("badshards");
+    run_to(&exp, &out, &RunOptions { shard: Some(Shard { k: 1, n: 2 }), ..RunOptions::default() });
+    let e = merge(&exp, &out).unwrap_err().to_string();
+    assert!(e.contains("[1] of 1..=2"), "{e}");
+    run_to(
+        &exp,
+        &out,
+        &RunOptions { shard: Some(Shard { k: 2, n: 2 }), max_new_trials: Some(2), ..RunOptions::default() },
+    );
+    let e = merge(&exp, &out).unwrap_err().to_string();
+    assert!(e.contains("incomplete: 2 of 12"), "{e}");
+    assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err() && "x".parse::<Shard>().is_err());
+}
+
+#[test]
+fn a_changed_configuration_is_not_mixed_into_old_results() {
+    let exp = small();
+    let out = tmp("mismatch");
+    run_to(&exp, &out, &RunOptions { max_new_trials: Some(2), ..RunOptions::default() });
+    let mut changed = exp.clone();
+    changed.draws = 4;
+    let robot = load_robot(&changed, &root()).unwrap();
+    let e = run(&changed, &robot, &out, &RunOptions::default(), &mut |_, _| {}).unwrap_err();
+    assert!(matches!(e, ExperimentError::Mismatch { .. }), "{e}");
+    assert!(e.to_string().contains("experiment.toml") && e.to_string().contains("different configuration"), "{e}");
+}
+
+#[test]
+fn experiments_round_trip_through_toml_and_match_the_bundled_files() {
+    for name in paper::BUILT_IN {
+        let exp = paper::built_in(name).unwrap();
+        let back: Experiment = toml::from_str(&exp.to_toml()).unwrap();
+        assert_eq!(back, exp);
+        let file = root().join("assets/experiments").join(format!("{name}.toml"));
+        let loaded = Experiment::from_toml_file(&file).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(loaded, exp, "assets/experiments/{name}.toml differs from the built-in; regenerate it");
+    }
+}
+
+#[test]
+fn bad_experiments_get_clear_errors() {
+    let e = paper::built_in("fig9").unwrap_err().to_string();
+    assert!(e.contains("fig9") && e.contains("fig1, fig2, fig3, gains"), "{e}");
+    let dir = tmp("badtoml");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let good = paper::fig1().to_toml();
+    // A typo in a key: serde names the unknown field and toml the line.
+    let p = write("typo.toml", &good.replace("draws =", "drawz ="));
+    let e = Experiment::from_toml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("typo.toml") && e.contains("drawz") && e.contains("line"), "{e}");
+    // A wrong type.
+    let p = write("type.toml", &good.replace("draws = 100", "draws = \"many\""));
+    let e = Experiment::from_toml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("type.toml") && e.contains("draws"), "{e}");
+    // An unknown law.
+    let p = write("law.toml", &good.replace("\"natural\"", "\"naturall\""));
+    let e = Experiment::from_toml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("unknown law `naturall`"), "{e}");
+    // A negative noise level.
+    let p = write("sigma.toml", &good.replace("0.05", "-0.05"));
+    let e = Experiment::from_toml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("noise levels"), "{e}");
+    // An unknown integrator.
+    let p = write("int.toml", &good.replace("semi-implicit-euler", "leapfrog"));
+    let e = Experiment::from_toml_file(&p).unwrap_err().to_string();
+    assert!(e.contains("leapfrog"), "{e}");
+    // A missing file.
+    let e = Experiment::from_toml_file(&dir.join("nope.toml")).unwrap_err().to_string();
+    assert!(e.contains("nope.toml"), "{e}");
+}
