@@ -7,8 +7,50 @@ cargo xtask <command>
 
 Commands:
   help        print this help
-  plot        render the figures from the sweeps' CSV files (`cargo xtask plot --help`)
+  sweep       run experiments: [--experiment fig1|fig2|fig3|gains|all|FILE.toml] [--draws N]
+              [--quick] [--threads N] [--shard K/N] [--out DIR]  (resumable)
+  merge       join the shards of `sweep --shard K/N` runs: [--experiment ...] [--out DIR]
+  plot        render the figures from the sweeps' CSV files: [--out DIR]
+  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--out DIR]
+  show NAME   print a built-in experiment as TOML
+
+Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild
+and run themselves in release mode.
 ";
+
+/// Set in the environment of the release build this binary re-runs itself as.
+const RELEASE_MARK: &str = "NAC_XTASK_RELEASE";
+
+fn report(result: Result<(), String>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) if message.is_empty() => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `cargo xtask` builds in the dev profile; simulations want release. Run the
+/// same command through `cargo run --release` instead.
+fn release_reexec(args: &[String]) -> ExitCode {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .current_dir(xtask::study::workspace_root())
+        .args(["run", "--quiet", "--release", "--package", "xtask", "--"])
+        .args(args)
+        .env(RELEASE_MARK, "1")
+        .status();
+    match status {
+        Ok(s) if s.success() => ExitCode::SUCCESS,
+        Ok(s) => ExitCode::from(s.code().unwrap_or(1).clamp(1, 255) as u8),
+        Err(e) => {
+            eprintln!("error: cannot run cargo for the release build: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -17,13 +59,14 @@ fn main() -> ExitCode {
             print!("{HELP}");
             ExitCode::SUCCESS
         }
-        Some("plot") => match xtask::plot::run_plot(&args[1..]) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(message) => {
-                eprintln!("error: {message}");
-                ExitCode::FAILURE
-            }
-        },
+        Some(cmd @ ("sweep" | "merge" | "reproduce" | "plot"))
+            if cfg!(debug_assertions) && std::env::var_os(RELEASE_MARK).is_none() =>
+        {
+            let _ = cmd;
+            release_reexec(&args)
+        }
+        Some("plot") => report(xtask::plot::run_plot(&args[1..])),
+        Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");
             ExitCode::from(2)

@@ -1,2 +1,621 @@
 //! Summary statistics of finished experiments, and the paper's claims
-//! checked against them (for `summary.md`).
+//! checked against them (the tables of `summary.md`).
+
+use crate::ExperimentError;
+use crate::error::io;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One row of `trials.csv`, the columns the summary needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialRow {
+    /// Case (payload name, or empty).
+    pub case: String,
+    /// Law name.
+    pub law: String,
+    /// Noise level.
+    pub sigma: f64,
+    /// `1/gamma`.
+    pub inv_gamma: f64,
+    /// Draw.
+    pub draw: usize,
+    /// RMS error (deg).
+    pub rms_deg: f64,
+    /// RMS error of the last round (deg).
+    pub rms_last_round_deg: f64,
+    /// Fraction of ticks inconsistent.
+    pub frac_inconsistent: f64,
+    /// Final divergence to the truth.
+    pub final_divergence: f64,
+    /// Stopped early?
+    pub diverged: bool,
+    /// Link redraws of this draw's estimate.
+    pub redraws: usize,
+}
+
+/// One row of `rounds.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoundRow {
+    /// Case (payload name, or empty).
+    pub case: String,
+    /// Law name.
+    pub law: String,
+    /// Draw.
+    pub draw: usize,
+    /// Round, from 1.
+    pub round: usize,
+    /// Amplitude (rad).
+    pub amplitude: f64,
+    /// RMS error over the round (deg).
+    pub rms_deg: f64,
+}
+
+fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<(usize, csv::StringRecord)>), ExperimentError> {
+    let mut reader = csv::Reader::from_path(path).map_err(|e| ExperimentError::Csv {
+        path: path.to_path_buf(),
+        line: 1,
+        message: e.to_string(),
+    })?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| ExperimentError::Csv { path: path.to_path_buf(), line: 1, message: e.to_string() })?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (k, rec) in reader.records().enumerate() {
+        let rec =
+            rec.map_err(|e| ExperimentError::Csv { path: path.to_path_buf(), line: k + 2, message: e.to_string() })?;
+        rows.push((k + 2, rec));
+    }
+    Ok((header, rows))
+}
+
+struct Columns<'a> {
+    path: &'a Path,
+    header: Vec<String>,
+}
+
+impl Columns<'_> {
+    fn get<T: std::str::FromStr>(
+        &self,
+        rec: &csv::StringRecord,
+        line: usize,
+        name: &str,
+    ) -> Result<T, ExperimentError> {
+        let col = self.header.iter().position(|h| h == name).ok_or_else(|| ExperimentError::Csv {
+            path: self.path.to_path_buf(),
+            line: 1,
+            message: format!("missing column `{name}`"),
+        })?;
+        let text = rec.get(col).unwrap_or("");
+        text.parse().map_err(|_| ExperimentError::Csv {
+            path: self.path.to_path_buf(),
+            line,
+            message: format!("column `{name}`: cannot parse `{text}`"),
+        })
+    }
+}
+
+/// Reads `trials.csv`.
+///
+/// # Errors
+/// [`ExperimentError::Csv`] naming the file, line and column.
+pub fn read_trials(path: &Path) -> Result<Vec<TrialRow>, ExperimentError> {
+    let (header, rows) = read_csv(path)?;
+    let c = Columns { path, header };
+    rows.iter()
+        .map(|(line, r)| {
+            Ok(TrialRow {
+                case: c.get(r, *line, "case")?,
+                law: c.get(r, *line, "law")?,
+                sigma: c.get(r, *line, "sigma")?,
+                inv_gamma: c.get(r, *line, "inv_gamma")?,
+                draw: c.get(r, *line, "draw")?,
+                rms_deg: c.get(r, *line, "rms_deg")?,
+                rms_last_round_deg: c.get(r, *line, "rms_last_round_deg")?,
+                frac_inconsistent: c.get(r, *line, "frac_inconsistent")?,
+                final_divergence: c.get(r, *line, "final_divergence")?,
+                diverged: c.get(r, *line, "diverged")?,
+                redraws: c.get(r, *line, "redraws")?,
+            })
+        })
+        .collect()
+}
+
+/// Reads `rounds.csv`.
+///
+/// # Errors
+/// [`ExperimentError::Csv`] naming the file, line and column.
+pub fn read_rounds(path: &Path) -> Result<Vec<RoundRow>, ExperimentError> {
+    let (header, rows) = read_csv(path)?;
+    let c = Columns { path, header };
+    rows.iter()
+        .map(|(line, r)| {
+            Ok(RoundRow {
+                case: c.get(r, *line, "case")?,
+                law: c.get(r, *line, "law")?,
+                draw: c.get(r, *line, "draw")?,
+                round: c.get(r, *line, "round")?,
+                amplitude: c.get(r, *line, "amplitude")?,
+                rms_deg: c.get(r, *line, "rms_deg")?,
+            })
+        })
+        .collect()
+}
+
+/// Mean, standard deviation and median of a sample (NaN-free input).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stats {
+    /// Sample size.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation (n - 1 denominator; 0 for n < 2).
+    pub std: f64,
+    /// Median.
+    pub median: f64,
+}
+
+/// The [`Stats`] of `xs` (all zero for an empty sample).
+pub fn stats(xs: &[f64]) -> Stats {
+    let n = xs.len();
+    if n == 0 {
+        return Stats { n, mean: 0.0, std: 0.0, median: 0.0 };
+    }
+    let mean = xs.iter().sum::<f64>() / n as f64;
+    let std = if n > 1 { (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 };
+    let mut s = xs.to_vec();
+    s.sort_by(f64::total_cmp);
+    let median = if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) };
+    Stats { n, mean, std, median }
+}
+
+/// The paper's order of the laws, then any others alphabetically.
+fn law_order(law: &str) -> (usize, String) {
+    let k = ["no-adaptation", "euclidean", "const-pullback", "natural"].iter().position(|l| *l == law).unwrap_or(9);
+    (k, law.to_string())
+}
+
+/// Statistics of one group of trials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    /// Law.
+    pub law: String,
+    /// Case label (payload, or empty).
+    pub case: String,
+    /// Noise level.
+    pub sigma: f64,
+    /// `1/gamma`.
+    pub inv_gamma: f64,
+    /// RMS statistics over trials that did not diverge.
+    pub rms: Stats,
+    /// Last-round RMS statistics over trials that did not diverge.
+    pub rms_last: Stats,
+    /// Mean fraction of time inconsistent (all trials).
+    pub frac_inconsistent: f64,
+    /// Largest fraction of time inconsistent.
+    pub max_frac_inconsistent: f64,
+    /// Trials stopped early.
+    pub diverged: usize,
+    /// Trials.
+    pub trials: usize,
+    /// Mean link redraws per draw.
+    pub redraws: f64,
+}
+
+/// Groups trials by (law, case, sigma, 1/gamma) and computes their statistics,
+/// in a stable order.
+pub fn groups(rows: &[TrialRow]) -> Vec<Group> {
+    let mut map: BTreeMap<((usize, String), String, u64, u64), Vec<&TrialRow>> = BTreeMap::new();
+    for r in rows {
+        map.entry((law_order(&r.law), r.case.clone(), r.sigma.to_bits(), r.inv_gamma.to_bits())).or_default().push(r);
+    }
+    let mut out: Vec<Group> = map
+        .into_iter()
+        .map(|((law, case, s, g), rs)| {
+            let ok: Vec<&&TrialRow> = rs.iter().filter(|r| !r.diverged).collect();
+            Group {
+                law: law.1,
+                case,
+                sigma: f64::from_bits(s),
+                inv_gamma: f64::from_bits(g),
+                rms: stats(&ok.iter().map(|r| r.rms_deg).collect::<Vec<_>>()),
+                rms_last: stats(&ok.iter().map(|r| r.rms_last_round_deg).collect::<Vec<_>>()),
+                frac_inconsistent: rs.iter().map(|r| r.frac_inconsistent).sum::<f64>() / rs.len() as f64,
+                max_frac_inconsistent: rs.iter().map(|r| r.frac_inconsistent).fold(0.0, f64::max),
+                diverged: rs.len() - ok.len(),
+                trials: rs.len(),
+                redraws: rs.iter().map(|r| r.redraws as f64).sum::<f64>() / rs.len() as f64,
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| {
+        (a.case.as_str(), a.sigma, law_order(&a.law), a.inv_gamma)
+            .partial_cmp(&(b.case.as_str(), b.sigma, law_order(&b.law), b.inv_gamma))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out
+}
+
+/// A claim of the paper (or one of ours), and whether our numbers support it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    /// Where it is made.
+    pub source: &'static str,
+    /// The claim, in our words.
+    pub text: &'static str,
+    /// `Some(true)` holds, `Some(false)` does not hold, `None` not checkable
+    /// (missing data).
+    pub holds: Option<bool>,
+    /// The numbers behind the verdict.
+    pub evidence: String,
+}
+
+fn mean_rms(gs: &[Group], law: &str, pick: impl Fn(&Group) -> bool) -> Option<f64> {
+    gs.iter().find(|g| g.law == law && pick(g)).filter(|g| g.rms.n > 0).map(|g| g.rms.mean)
+}
+
+/// Claims about Figure 1 (sec. V-A).
+pub fn fig1_claims(gs: &[Group]) -> Vec<Claim> {
+    let mut sigmas: Vec<f64> = gs.iter().map(|g| g.sigma).collect();
+    sigmas.sort_by(f64::total_cmp);
+    sigmas.dedup();
+    let mut ok = sigmas.len() > 0;
+    let mut ev = String::new();
+    for &s in &sigmas {
+        let at = |l: &str| mean_rms(gs, l, |g| g.sigma == s);
+        match (at("natural"), at("const-pullback"), at("euclidean"), at("no-adaptation")) {
+            (Some(n), Some(c), Some(e), Some(z)) => {
+                let holds = n.max(c) < e.min(z);
+                ok &= holds;
+                let _ = write!(
+                    ev,
+                    "sigma {s}: natural {n:.3}, const. pullback {c:.3}, Euclidean {e:.3}, none {z:.3}{}; ",
+                    if holds { "" } else { " (fails)" }
+                );
+            }
+            _ => ok = false,
+        }
+    }
+    let eu: Vec<&Group> = gs.iter().filter(|g| g.law == "euclidean").collect();
+    let eu_mean =
+        if eu.is_empty() { None } else { Some(eu.iter().map(|g| g.frac_inconsistent).sum::<f64>() / eu.len() as f64) };
+    let eu_min = eu.iter().map(|g| g.frac_inconsistent).fold(f64::INFINITY, f64::min);
+    let geo_max = gs
+        .iter()
+        .filter(|g| g.law == "natural" || g.law == "const-pullback")
+        .map(|g| g.max_frac_inconsistent)
+        .fold(0.0, f64::max);
+    let nat_better = sigmas.iter().filter(|&&s| {
+        matches!((mean_rms(gs, "natural", |g| g.sigma == s), mean_rms(gs, "const-pullback", |g| g.sigma == s)), (Some(n), Some(c)) if n < c)
+    }).count();
+    vec![
+        Claim {
+            source: "sec. V-A, Fig. 1",
+            text: "Natural and Const. pullback track better (lower mean RMS) than Euclidean and No-adaptation at every noise level",
+            holds: (!sigmas.is_empty()).then_some(ok),
+            evidence: ev.trim_end_matches("; ").to_string(),
+        },
+        Claim {
+            source: "sec. V-A",
+            text: "Euclidean estimates are physically inconsistent for over 90 % of the operation time",
+            holds: eu_mean.map(|m| m > 0.9),
+            evidence: eu_mean.map_or("no Euclidean trials".into(), |m| {
+                format!("mean {:.1} % over noise levels, lowest level {:.1} %", 100.0 * m, 100.0 * eu_min)
+            }),
+        },
+        Claim {
+            source: "sec. V-A",
+            text: "Natural and Const. pullback estimates are always physically consistent",
+            holds: Some(geo_max == 0.0),
+            evidence: format!("largest fraction of time inconsistent in any trial: {:.3} %", 100.0 * geo_max),
+        },
+        Claim {
+            source: "ours",
+            text: "Natural has a lower mean RMS than Const. pullback",
+            holds: (!sigmas.is_empty()).then_some(nat_better == sigmas.len()),
+            evidence: format!("at {nat_better} of {} noise levels", sigmas.len()),
+        },
+    ]
+}
+
+fn round_means(rounds: &[RoundRow], law: &str, case: &str) -> BTreeMap<usize, f64> {
+    let mut acc: BTreeMap<usize, (f64, usize)> = BTreeMap::new();
+    for r in rounds.iter().filter(|r| r.law == law && r.case == case) {
+        let e = acc.entry(r.round).or_default();
+        e.0 += r.rms_deg;
+        e.1 += 1;
+    }
+    acc.into_iter().map(|(k, (s, n))| (k, s / n as f64)).collect()
+}
+
+/// Claims about Figure 2.
+pub fn fig2_claims(rounds: &[RoundRow]) -> Vec<Claim> {
+    let nat = round_means(rounds, "natural", "");
+    let cp = round_means(rounds, "const-pullback", "");
+    let eu = round_means(rounds, "euclidean", "");
+    let none = round_means(rounds, "no-adaptation", "");
+    let later: Vec<usize> = eu.keys().copied().filter(|&k| k > 1).collect();
+    let beats = |m: &BTreeMap<usize, f64>| {
+        later.iter().filter(|k| matches!((m.get(k), eu.get(k)), (Some(a), Some(b)) if a < b)).count()
+    };
+    let (bn, bc) = (beats(&nat), beats(&cp));
+    let none_min = none.values().copied().fold(f64::INFINITY, f64::min);
+    vec![
+        Claim {
+            source: "sec. V-A, Fig. 2",
+            text: "After the first round, Natural and Const. pullback keep a lower error than Euclidean in every round",
+            holds: (!later.is_empty()).then_some(bn == later.len() && bc == later.len()),
+            evidence: format!("Natural lower in {bn} of {} later rounds, Const. pullback in {bc}", later.len()),
+        },
+        Claim {
+            source: "Fig. 2 caption",
+            text: "No-adaptation exceeds 7 deg RMS in every round",
+            holds: (!none.is_empty()).then_some(none_min > 7.0),
+            evidence: format!("smallest per-round mean {none_min:.2} deg"),
+        },
+    ]
+}
+
+/// Claims about Figure 3 (sec. V-B).
+pub fn fig3_claims(rounds: &[RoundRow]) -> Vec<Claim> {
+    let laws = ["no-adaptation", "euclidean", "const-pullback", "natural"];
+    let summary = |case: &str| -> Option<(BTreeMap<&str, f64>, BTreeMap<&str, f64>)> {
+        let mut all = BTreeMap::new();
+        let mut last = BTreeMap::new();
+        for l in laws {
+            let m = round_means(rounds, l, case);
+            if m.is_empty() {
+                return None;
+            }
+            all.insert(l, m.values().sum::<f64>() / m.len() as f64);
+            last.insert(l, *m.values().last().unwrap());
+        }
+        Some((all, last))
+    };
+    let best = |m: &BTreeMap<&str, f64>| {
+        m.iter().min_by(|a, b| a.1.total_cmp(b.1)).map(|(l, _)| l.to_string()).unwrap_or_default()
+    };
+    let mut claims = Vec::new();
+    let mut ev = String::new();
+    let mut ok = true;
+    let mut any = false;
+    for case in ["Sphere", "Ellipsoid2"] {
+        if let Some((all, last)) = summary(case) {
+            any = true;
+            let holds = best(&all) == "natural" && best(&last) == "natural";
+            ok &= holds;
+            let _ = write!(
+                ev,
+                "{case}: lowest mean over rounds {} ({:.3} deg natural), lowest last round {}; ",
+                best(&all),
+                all["natural"],
+                best(&last)
+            );
+        }
+    }
+    claims.push(Claim {
+        source: "sec. V-B, Fig. 3",
+        text: "For Sphere and Ellipsoid2, Natural has the best transient (mean over rounds) and the best final error",
+        holds: any.then_some(ok),
+        evidence: ev.trim_end_matches("; ").to_string(),
+    });
+    if let Some((all, last)) = summary("Ellipsoid1") {
+        claims.push(Claim {
+            source: "sec. V-B",
+            text: "For Ellipsoid1 (pipe-shaped, far from the sphere guess) Natural does not converge better than the others",
+            holds: Some(best(&last) != "natural"),
+            evidence: format!("lowest last-round error: {} ({:.3} deg; natural {:.3}); lowest mean over rounds: {}", best(&last), last[best(&last).as_str()], last["natural"], best(&all)),
+        });
+    }
+    let none = round_means(rounds, "no-adaptation", "Ellipsoid2");
+    let none_min = none.values().copied().fold(f64::INFINITY, f64::min);
+    claims.push(Claim {
+        source: "Fig. 3 caption",
+        text: "With Ellipsoid2, No-adaptation's mean RMS exceeds 70 deg in every round",
+        holds: (!none.is_empty()).then_some(none_min > 70.0),
+        evidence: format!("smallest per-round RMS {none_min:.2} deg"),
+    });
+    claims
+}
+
+/// Our claims about the gain study.
+pub fn gains_claims(gs: &[Group], paper_gain: impl Fn(&str) -> f64) -> Vec<Claim> {
+    let mut ev = String::new();
+    let mut ok = true;
+    let mut any = false;
+    let mut sigmas: Vec<f64> = gs.iter().map(|g| g.sigma).collect();
+    sigmas.sort_by(f64::total_cmp);
+    sigmas.dedup();
+    for &s in &sigmas {
+        for law in ["euclidean", "const-pullback", "natural"] {
+            let cands: Vec<&Group> =
+                gs.iter().filter(|g| g.law == law && g.sigma == s && g.diverged == 0 && g.rms.n > 0).collect();
+            let Some(best) = cands.iter().min_by(|a, b| a.rms.mean.total_cmp(&b.rms.mean)) else { continue };
+            any = true;
+            let ratio = best.inv_gamma / paper_gain(law);
+            let close = (0.3..=3.5).contains(&ratio);
+            ok &= close;
+            let _ = write!(
+                ev,
+                "sigma {s} {law}: best 1/gamma {:.3e} ({ratio:.2} x paper, {:.3} deg); ",
+                best.inv_gamma, best.rms.mean
+            );
+        }
+    }
+    vec![Claim {
+        source: "ours",
+        text: "Each law's paper gain is within a factor of about 3 of its best gain on the grid (among gains with no diverged trial)",
+        holds: any.then_some(ok),
+        evidence: ev.trim_end_matches("; ").to_string(),
+    }]
+}
+
+fn verdict(h: Option<bool>) -> &'static str {
+    match h {
+        Some(true) => "holds",
+        Some(false) => "does not hold",
+        None => "not checked (no data)",
+    }
+}
+
+fn fmt_stats(s: &Stats) -> String {
+    if s.n == 0 { "-".into() } else { format!("{:.3} | {:.3} | {:.3}", s.mean, s.std, s.median) }
+}
+
+/// Writes the tables of one experiment's groups as Markdown.
+pub fn groups_table(gs: &[Group]) -> String {
+    let mut s = String::from(
+        "| case | sigma | law | 1/gamma | trials | diverged | RMS mean | std | median (deg) | last round mean (deg) | inconsistent (% time) | link redraws per draw |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for g in gs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3e} | {} | {} | {} | {} | {:.1} | {:.1} |",
+            if g.case.is_empty() { "-" } else { &g.case },
+            g.sigma,
+            g.law,
+            g.inv_gamma,
+            g.trials,
+            g.diverged,
+            fmt_stats(&g.rms),
+            if g.rms_last.n == 0 { "-".into() } else { format!("{:.3}", g.rms_last.mean) },
+            100.0 * g.frac_inconsistent,
+            g.redraws
+        );
+    }
+    s
+}
+
+/// Writes claims as a Markdown table.
+pub fn claims_table(claims: &[Claim]) -> String {
+    let mut s = String::from("| source | claim | verdict | our numbers |\n|---|---|---|---|\n");
+    for c in claims {
+        let _ =
+            writeln!(s, "| {} | {} | **{}** | {} |", c.source, c.text, verdict(c.holds), c.evidence.replace('|', "/"));
+    }
+    s
+}
+
+/// Per-round mean RMS per law (for fig2 and fig3), as a Markdown table.
+pub fn rounds_table(rounds: &[RoundRow], case: &str) -> String {
+    let laws = ["no-adaptation", "euclidean", "const-pullback", "natural"];
+    let means: Vec<BTreeMap<usize, f64>> = laws.iter().map(|l| round_means(rounds, l, case)).collect();
+    let mut amps: BTreeMap<usize, f64> = BTreeMap::new();
+    for r in rounds.iter().filter(|r| r.case == case) {
+        amps.insert(r.round, r.amplitude);
+    }
+    let mut s = String::from(
+        "| round | amplitude (rad) | No-adaptation | Euclidean | Const. pullback | Natural |\n|---|---|---|---|---|---|\n",
+    );
+    for (round, amp) in amps {
+        let cells: Vec<String> =
+            means.iter().map(|m| m.get(&round).map_or("-".into(), |v| format!("{v:.3}"))).collect();
+        let _ = writeln!(s, "| {round} | {amp} | {} |", cells.join(" | "));
+    }
+    s
+}
+
+/// The Markdown summary of every experiment folder present under `out`.
+///
+/// # Errors
+/// [`ExperimentError::Csv`] or I/O errors for unreadable files.
+pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
+    let mut s = String::from(
+        "# Reproduction summary\n\nGenerated by `cargo xtask reproduce` from the CSV files next to this file. RMS statistics are over trials that did not diverge; the fraction of time inconsistent is over all trials. Paper: Lee, Wensing and Park, ICRA 2018, sec. V.\n\n",
+    );
+    let mut claims = Vec::new();
+    let exp_dirs = ["fig1", "fig2", "fig3", "gains"];
+    for name in exp_dirs {
+        let dir = out.join(name);
+        let trials_path = dir.join("trials.csv");
+        if !trials_path.exists() {
+            continue;
+        }
+        let trials = read_trials(&trials_path)?;
+        let gs = groups(&trials);
+        let _ = writeln!(s, "## {name}\n\n{}", groups_table(&gs));
+        let rounds_path = dir.join("rounds.csv");
+        let rounds = if rounds_path.exists() { read_rounds(&rounds_path)? } else { Vec::new() };
+        match name {
+            "fig1" => claims.extend(fig1_claims(&gs)),
+            "fig2" => {
+                let _ = writeln!(s, "Per-round mean RMS (deg):\n\n{}", rounds_table(&rounds, ""));
+                claims.extend(fig2_claims(&rounds));
+            }
+            "fig3" => {
+                for case in ["Sphere", "Ellipsoid1", "Ellipsoid2"] {
+                    let _ = writeln!(s, "Per-round RMS (deg), {case}:\n\n{}", rounds_table(&rounds, case));
+                }
+                claims.extend(fig3_claims(&rounds));
+            }
+            "gains" => claims.extend(gains_claims(&gs, |l| {
+                nac_control::AdaptationLaw::from_name(l).map_or(1.0, |l| l.paper_inv_gamma())
+            })),
+            _ => {}
+        }
+        let timing = dir.join("timing.csv");
+        if timing.exists() {
+            let text = std::fs::read_to_string(&timing).map_err(io(&timing))?;
+            let total: f64 = text.lines().skip(1).filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok()).sum();
+            let _ = writeln!(s, "Simulation time summed over trials: {total:.1} s of CPU.\n");
+        }
+    }
+    let _ = writeln!(s, "## The paper's claims, checked\n\n{}", claims_table(&claims));
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics() {
+        let s = stats(&[1.0, 2.0, 3.0, 10.0]);
+        assert_eq!((s.n, s.mean, s.median), (4, 4.0, 2.5));
+        assert!((s.std - (((9.0 + 4.0 + 1.0 + 36.0) / 3.0) as f64).sqrt()).abs() < 1e-12);
+        assert_eq!(stats(&[]).n, 0);
+        assert_eq!(stats(&[5.0]).std, 0.0);
+    }
+
+    fn row(law: &str, sigma: f64, rms: f64, frac: f64) -> TrialRow {
+        TrialRow {
+            case: String::new(),
+            law: law.into(),
+            sigma,
+            inv_gamma: 1.0,
+            draw: 0,
+            rms_deg: rms,
+            rms_last_round_deg: rms,
+            frac_inconsistent: frac,
+            final_divergence: 1.0,
+            diverged: false,
+            redraws: 0,
+        }
+    }
+
+    #[test]
+    fn fig1_claims_follow_the_numbers() {
+        let good = vec![
+            row("no-adaptation", 0.1, 5.0, 0.0),
+            row("euclidean", 0.1, 2.0, 0.95),
+            row("const-pullback", 0.1, 0.3, 0.0),
+            row("natural", 0.1, 0.2, 0.0),
+        ];
+        let c = fig1_claims(&groups(&good));
+        assert_eq!(c.iter().map(|c| c.holds).collect::<Vec<_>>(), vec![Some(true), Some(true), Some(true), Some(true)]);
+        let bad = vec![
+            row("no-adaptation", 0.1, 5.0, 0.0),
+            row("euclidean", 0.1, 0.1, 0.5),
+            row("const-pullback", 0.1, 0.3, 0.01),
+            row("natural", 0.1, 0.4, 0.0),
+        ];
+        let c = fig1_claims(&groups(&bad));
+        assert_eq!(
+            c.iter().map(|c| c.holds).collect::<Vec<_>>(),
+            vec![Some(false), Some(false), Some(false), Some(false)]
+        );
+    }
+}
