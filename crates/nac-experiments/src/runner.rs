@@ -59,7 +59,6 @@ pub struct RunOptions {
     pub max_new_trials: Option<usize>,
 }
 
-
 /// What a run did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunReport {
