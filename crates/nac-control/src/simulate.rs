@@ -27,13 +27,15 @@ pub struct SimConfig {
 
 impl Default for SimConfig {
     /// The paper's rates (10 kHz plant, 1 kHz control), semi-implicit Euler,
-    /// divergence bound pi rad, no recording.
+    /// divergence bound one full turn (2 pi rad: poorly compensated but stable
+    /// runs, such as an unknown payload without adaptation, swing the wrist by
+    /// more than half a turn), no recording.
     fn default() -> Self {
         Self {
             plant_rate: 10_000.0,
             control_rate: 1_000.0,
             integrator: Integrator::SemiImplicitEuler,
-            max_tracking_error: std::f64::consts::PI,
+            max_tracking_error: std::f64::consts::TAU,
             record_every: None,
         }
     }
