@@ -116,9 +116,14 @@ pub fn fig3() -> Experiment {
 
 /// Our gain study (not the paper's): RMS error versus `1/gamma` over a log
 /// grid from 1/100 to 100 times each law's paper value, at `sigma = 0.2` and
-/// `0.4`, 10 draws per point, 4 rounds.
+/// `0.4`, 10 draws per point, 4 rounds; with the natural law also stepped
+/// exactly in `P^-1` and by the exponential retraction, to see whether the
+/// discrete step matters at high gains.
 pub fn gains() -> Experiment {
+    let mut laws = laws();
+    laws.extend(["natural-exact-inverse".to_string(), "natural-retraction".to_string()]);
     Experiment {
+        laws,
         draws: 10,
         cases: Cases::Noise { sigmas: vec![0.2, 0.4] },
         gains: GainSpec {

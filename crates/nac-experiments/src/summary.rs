@@ -174,7 +174,10 @@ pub fn stats(xs: &[f64]) -> Stats {
 
 /// The paper's order of the laws, then any others alphabetically.
 fn law_order(law: &str) -> (usize, String) {
-    let k = ["no-adaptation", "euclidean", "const-pullback", "natural"].iter().position(|l| *l == law).unwrap_or(9);
+    let k = ["no-adaptation", "euclidean", "const-pullback", "natural", "natural-exact-inverse", "natural-retraction"]
+        .iter()
+        .position(|l| *l == law)
+        .unwrap_or(9);
     (k, law.to_string())
 }
 
@@ -430,7 +433,7 @@ pub fn gains_claims(gs: &[Group], paper_gain: impl Fn(&str) -> f64) -> Vec<Claim
     sigmas.sort_by(f64::total_cmp);
     sigmas.dedup();
     for &s in &sigmas {
-        for law in ["euclidean", "const-pullback", "natural"] {
+        for law in ["euclidean", "const-pullback", "natural", "natural-exact-inverse", "natural-retraction"] {
             let cands: Vec<&Group> =
                 gs.iter().filter(|g| g.law == law && g.sigma == s && g.diverged == 0 && g.rms.n > 0).collect();
             let Some(best) = cands.iter().min_by(|a, b| a.rms.mean.total_cmp(&b.rms.mean)) else { continue };

@@ -154,8 +154,8 @@ mod tests {
         assert!(t[0..4].iter().all(|x| x.seed == t[0].seed));
         assert_ne!(t[0].seed, t[4].seed);
         let g = enumerate(&paper::gains()).unwrap();
-        // 2 sigmas x (9 gains x 10 draws x 3 adaptive laws + 10 draws of no-adaptation)
-        assert_eq!(g.len(), 2 * (9 * 10 * 3 + 10));
+        // 2 sigmas x (9 gains x 10 draws x 5 adaptive laws + 10 draws of no-adaptation)
+        assert_eq!(g.len(), 2 * (9 * 10 * 5 + 10));
         let f3 = enumerate(&paper::fig3()).unwrap();
         assert_eq!(f3.len(), 3 * 4);
         assert_eq!(f3[4].case, "Ellipsoid1");
