@@ -2,7 +2,7 @@
 
 use crate::Model;
 use faer::dyn_stack::{MemBuffer, StackReq};
-use nac_spatial::{ArticulatedInertia, Force, Inertia, Mat6, Motion, Se3};
+use nac_spatial::{ArticulatedInertia, CoriolisFactor, Force, Inertia, Motion, Se3};
 use nalgebra::{DMatrix, Matrix6xX};
 
 /// All scratch buffers and outputs of the algorithms for one [`Model`]
@@ -39,7 +39,7 @@ pub struct Data {
     pub(crate) c: Vec<Motion>,
     // Composite inertias (CRBA, Coriolis).
     pub(crate) ic: Vec<Inertia>,
-    pub(crate) bc: Vec<Mat6>,
+    pub(crate) bc: Vec<CoriolisFactor>,
     pub(crate) s_world: Vec<Motion>,
     pub(crate) sdot_world: Vec<Motion>,
     pub(crate) mass: DMatrix<f64>,
@@ -89,7 +89,7 @@ impl Data {
             uu: vec![0.0; n],
             c: vec![Motion::zero(); n],
             ic: vec![Inertia::zero(); n],
-            bc: vec![Mat6::zeros(); n],
+            bc: vec![CoriolisFactor::zero(); n],
             s_world: vec![Motion::zero(); n],
             sdot_world: vec![Motion::zero(); n],
             mass: DMatrix::zeros(n, n),

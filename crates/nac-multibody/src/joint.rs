@@ -109,6 +109,30 @@ impl Joint {
         }
     }
 
+    /// The motion subspace carried to another frame, `x.act_motion(S)`, for
+    /// `x` the pose of the joint frame in that frame. For a revolute joint
+    /// about a coordinate axis `R axis` is a signed column of `R`, so this
+    /// skips the products with zeros (same values as the general product).
+    #[inline]
+    pub(crate) fn screw_in(&self, x: &Se3) -> Motion {
+        match (self.kind, self.alignment) {
+            (JointKind::Revolute, Alignment::General) => {
+                let ang = x.rot * self.axis;
+                Motion::new(ang, x.trans.cross(&ang))
+            }
+            (JointKind::Revolute, aligned) => {
+                let k = match aligned {
+                    Alignment::X => 0,
+                    Alignment::Y => 1,
+                    _ => 2,
+                };
+                let ang = x.rot.column(k) * self.axis[k];
+                Motion::new(ang, x.trans.cross(&ang))
+            }
+            (JointKind::Prismatic, _) => Motion::new(Vec3::zeros(), x.rot * self.axis),
+        }
+    }
+
     /// The pose of the child frame in the parent body's frame at position `q`.
     #[inline]
     pub fn transform(&self, q: f64) -> Se3 {
@@ -157,6 +181,19 @@ mod tests {
             let j = Joint::new("j", JointKind::Revolute, axis, placement, JointLimits::NONE).unwrap();
             let expected = placement * Se3::from_rotation(rot_axis_angle(&axis.normalize(), q));
             prop_assert!((j.transform(q).to_homogeneous() - expected.to_homogeneous()).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn screw_in_is_act_motion() {
+        let x = Se3::new(exp_so3(&Vec3::new(0.3, -1.1, 2.0)), Vec3::new(0.2, -0.5, 0.9));
+        let axes = [Vec3::x(), Vec3::y(), Vec3::z(), -Vec3::x(), Vec3::new(0.0, -3.0, 0.0), Vec3::new(0.1, 0.2, -0.7)];
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            for axis in axes {
+                let j = Joint::new("j", kind, axis, Se3::identity(), JointLimits::NONE).unwrap();
+                let expected = x.act_motion(&j.motion_subspace());
+                assert!((j.screw_in(&x) - expected).coord_norm() < 1e-15, "{kind:?} {axis:?}");
+            }
         }
     }
 

@@ -39,6 +39,13 @@ pub struct Model {
     joints: Vec<Joint>,
     body_names: Vec<String>,
     parents: Vec<Option<usize>>,
+    /// The strict ancestors of every body, nearest first, flattened: those of
+    /// body `i` are `ancestors[ancestor_start[i]..ancestor_start[i + 1]]`.
+    /// Walking a slice instead of the parent links keeps the O(n^2) loops of
+    /// CRBA, the Coriolis matrix and the regressor free of a chain of
+    /// dependent loads.
+    ancestors: Vec<usize>,
+    ancestor_start: Vec<usize>,
     motion_subspaces: Vec<Motion>,
     params: Vec<Vec10>,
     inertias: Vec<Inertia>,
@@ -100,6 +107,13 @@ impl Model {
     #[inline]
     pub fn parents(&self) -> &[Option<usize>] {
         &self.parents
+    }
+
+    /// The strict ancestors of body `i` (the bodies whose joints support it,
+    /// other than its own), nearest first: `parent(i)`, its parent, ...
+    #[inline]
+    pub(crate) fn ancestors(&self, i: usize) -> &[usize] {
+        &self.ancestors[self.ancestor_start[i]..self.ancestor_start[i + 1]]
     }
 
     /// Whether `j` is `i` or one of its ancestors (`j` supports `i`).
@@ -239,6 +253,8 @@ impl ModelBuilder {
                 joints: Vec::new(),
                 body_names: Vec::new(),
                 parents: Vec::new(),
+                ancestors: Vec::new(),
+                ancestor_start: vec![0],
                 motion_subspaces: Vec::new(),
                 params: Vec::new(),
                 inertias: Vec::new(),
@@ -313,6 +329,14 @@ impl ModelBuilder {
         m.joints.push(joint);
         m.body_names.push(name);
         m.parents.push(parent);
+        if let Some(p) = parent {
+            m.ancestors.push(p);
+            for k in m.ancestor_start[p]..m.ancestor_start[p + 1] {
+                let a = m.ancestors[k];
+                m.ancestors.push(a);
+            }
+        }
+        m.ancestor_start.push(m.ancestors.len());
         m.params.push(phi);
         m.inertias.push(Inertia::from_phi(&phi));
         Ok(m.nv() - 1)
@@ -401,4 +425,46 @@ pub(crate) fn inconsistency(phi: &Vec10) -> Option<String> {
         Some([a, b, c3]) => format!("principal moments ({a:.6e}, {b:.6e}, {c3:.6e}) are on the boundary"),
     };
     Some(format!("{detail}; pseudo-inertia smallest relative eigenvalue {:.3e}", c.relative()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ancestors_follow_the_parent_links() {
+        // base - 0 -+- 1 - 3
+        //           +- 2 - 4 - 5
+        let parents = [None, Some(0), Some(0), Some(1), Some(2), Some(4)];
+        let mut b = ModelBuilder::new("tree");
+        let mut phi = Vec10::zeros();
+        phi[0] = 1.0;
+        for (i, p) in parents.iter().enumerate() {
+            b.add_body(
+                format!("b{i}"),
+                *p,
+                format!("j{i}"),
+                JointKind::Revolute,
+                Vec3::z(),
+                Se3::identity(),
+                JointLimits::NONE,
+                phi,
+            )
+            .unwrap();
+        }
+        let m = b.build(false).unwrap();
+        for i in 0..m.nv() {
+            let mut walk = Vec::new();
+            let mut k = m.parent(i);
+            while let Some(j) = k {
+                walk.push(j);
+                k = m.parent(j);
+            }
+            assert_eq!(m.ancestors(i), walk.as_slice(), "body {i}");
+            for j in 0..m.nv() {
+                assert_eq!(m.supports(j, i), j == i || walk.contains(&j));
+            }
+        }
+        assert_eq!(m.ancestors(5), &[4, 2, 0]);
+    }
 }

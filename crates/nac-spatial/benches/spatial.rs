@@ -1,7 +1,7 @@
 //! Benchmarks of the spatial-algebra primitives (`cargo bench -p nac-spatial`).
 
 use divan::black_box;
-use nac_spatial::{Inertia, Mat3, Motion, Se3, Vec3, body_regressor, body_regressor_transpose_apply};
+use nac_spatial::{BodyRegressor, Inertia, Mat3, Motion, Se3, Vec3, body_regressor, body_regressor_transpose_apply};
 
 fn main() {
     divan::main();
@@ -58,4 +58,39 @@ fn body_regressor_6x10(bencher: divan::Bencher<'_, '_>) {
 fn body_regressor_transpose_times_vector(bencher: divan::Bencher<'_, '_>) {
     let (a, v, w, r) = (sample_motion(1.0), sample_motion(2.0), sample_motion(3.0), sample_motion(4.0));
     bencher.bench(|| body_regressor_transpose_apply(black_box(&a), black_box(&v), black_box(&w), black_box(&r)));
+}
+
+#[divan::bench]
+fn body_regressor_factored(bencher: divan::Bencher<'_, '_>) {
+    let (a, v, w) = (sample_motion(1.0), sample_motion(2.0), sample_motion(3.0));
+    bencher.bench(|| BodyRegressor::new(black_box(&a), black_box(&v), black_box(&w)));
+}
+
+#[divan::bench]
+fn body_regressor_factored_transpose_times_vector(bencher: divan::Bencher<'_, '_>) {
+    let (a, v, w, r) = (sample_motion(1.0), sample_motion(2.0), sample_motion(3.0), sample_motion(4.0));
+    let f = BodyRegressor::new(&a, &v, &w);
+    bencher.bench(|| black_box(&f).transpose_apply(black_box(&r)));
+}
+
+#[divan::bench]
+fn inertia_coriolis_factor(bencher: divan::Bencher<'_, '_>) {
+    let i = Inertia::from_mass_com_inertia(
+        2.4,
+        Vec3::new(0.005, 0.0, 0.13),
+        Mat3::from_diagonal(&Vec3::new(0.015, 0.015, 0.003)),
+    );
+    let v = sample_motion(1.0);
+    bencher.bench(|| black_box(&i).coriolis_factor(black_box(&v)));
+}
+
+#[divan::bench]
+fn inertia_coriolis_matrix_6x6(bencher: divan::Bencher<'_, '_>) {
+    let i = Inertia::from_mass_com_inertia(
+        2.4,
+        Vec3::new(0.005, 0.0, 0.13),
+        Mat3::from_diagonal(&Vec3::new(0.015, 0.015, 0.003)),
+    );
+    let v = sample_motion(1.0);
+    bencher.bench(|| black_box(&i).coriolis_matrix(black_box(&v)));
 }

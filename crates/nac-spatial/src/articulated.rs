@@ -1,7 +1,7 @@
 //! Articulated-body inertia: a general symmetric 6x6 inertia operator kept as
 //! three 3x3 blocks (RBDA sec. 7.2), for the articulated-body algorithm.
 
-use crate::so3::skew;
+use crate::so3::{rotate_symmetric, skew};
 use crate::{Force, Inertia, Mat3, Mat6, Motion, Se3};
 
 /// A symmetric 6x6 inertia operator on motion vectors,
@@ -76,16 +76,36 @@ impl ArticulatedInertia {
     ///
     /// $$ A \leftarrow A + \hat t B^T - B \hat t - \hat t C \hat t,\quad
     ///    B \leftarrow B + \hat t C,\quad C \leftarrow C. $$
+    ///
+    /// The products with `[t]` are taken as cross products (`[t] C` column by
+    /// column, `[t] B^T` on the rows of `B`, `-[t] C [t]` row by row from
+    /// `[t] C`, using `B [t] = -([t] B^T)^T`), and the blocks `A` and `C`,
+    /// symmetric as the type requires, are rotated through six entries each,
+    /// so they stay exactly symmetric.
     #[inline]
     pub fn transformed(&self, x: &Se3) -> Self {
         let r = &x.rot;
-        let a = r * self.a * r.transpose();
+        let t = &x.trans;
+        let a = rotate_symmetric(r, &self.a);
         let b = r * self.b * r.transpose();
-        let c = r * self.c * r.transpose();
-        let t = skew(&x.trans);
-        let tc = t * c;
-        let tb_t = t * b.transpose();
-        Self { a: a + tb_t + tb_t.transpose() - tc * t, b: b + tc, c }
+        let c = rotate_symmetric(r, &self.c);
+        let tc = Mat3::from_columns(&[t.cross(&c.column(0)), t.cross(&c.column(1)), t.cross(&c.column(2))]);
+        let tbt = Mat3::from_columns(&[
+            t.cross(&b.row(0).transpose()),
+            t.cross(&b.row(1).transpose()),
+            t.cross(&b.row(2).transpose()),
+        ]);
+        // -[t] C [t] = -([t] C) [t]; row i is t x (row i of [t] C). Symmetric.
+        let r0 = t.cross(&tc.row(0).transpose());
+        let r1 = t.cross(&tc.row(1).transpose());
+        let r2 = t.cross(&tc.row(2).transpose());
+        #[rustfmt::skip]
+        let tct = Mat3::new(
+            r0.x, r0.y, r0.z,
+            r0.y, r1.y, r1.z,
+            r0.z, r1.z, r2.z,
+        );
+        Self { a: a + tbt + tbt.transpose() + tct, b: b + tc, c }
     }
 
     /// Symmetrises the diagonal blocks (to stop rounding drift).

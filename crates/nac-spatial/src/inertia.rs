@@ -1,6 +1,6 @@
 //! Rigid-body spatial inertia in its 10-parameter form.
 
-use crate::so3::skew;
+use crate::so3::{rotate_symmetric, skew};
 use crate::{Force, Mat3, Mat6, Motion, Se3, Vec3, Vec10};
 use std::ops::{Add, AddAssign, Mul, Sub};
 
@@ -112,19 +112,33 @@ impl Inertia {
 
     /// The same body expressed in another frame. `x` is the pose of this
     /// inertia's frame B in the new frame A; the result is `X^* I X^-1` with
-    /// `X = ^A X_B`, computed on the parameters through the second moment
-    /// `Sigma = tr(bar I)/2 1 - bar I` (which transforms as `R Sigma R^T`
-    /// plus the moment terms of the translation):
+    /// `X = ^A X_B`. Through the second moment `Sigma = tr(bar I)/2 1 - bar I`,
+    /// which transforms as
     ///
-    /// $$ \Sigma_A = R\Sigma_B R^T + t\,(R h)^T + (R h)\,t^T + m\,t t^T, \quad h_A = R h + m t $$
+    /// $$ \Sigma_A = R\Sigma_B R^T + D,\quad D = t\,g^T + g\,t^T + m\,t t^T,\quad g = R h,
+    ///    \quad h_A = g + m t, $$
+    ///
+    /// and since the trace is invariant under rotation this is
+    /// `bar I_A = R bar I_B R^T + tr(D) 1 - D`. With `k = g + m t / 2`,
+    /// `D = t k^T + k t^T`: only the six distinct entries of the symmetric
+    /// `R bar I R^T` (45 products) and of `D` are formed, and the result is
+    /// exactly symmetric.
+    #[inline]
     pub fn transformed(&self, x: &Se3) -> Inertia {
         let r = &x.rot;
         let t = &x.trans;
-        let sigma_b = Mat3::identity() * (0.5 * self.rot.trace()) - self.rot;
-        let rh = r * self.h;
-        let mut sigma_a = r * sigma_b * r.transpose();
-        sigma_a += t * rh.transpose() + rh * t.transpose() + t * t.transpose() * self.mass;
-        Inertia { mass: self.mass, h: rh + t * self.mass, rot: Mat3::identity() * sigma_a.trace() - sigma_a }
+        let m = self.mass;
+        let g = r * self.h;
+        let k = g + t * (0.5 * m);
+        let rir = rotate_symmetric(r, &self.rot);
+        let (tk0, tk1, tk2) = (t.x * k.x, t.y * k.y, t.z * k.z);
+        let xx = rir[(0, 0)] + 2.0 * (tk1 + tk2);
+        let yy = rir[(1, 1)] + 2.0 * (tk0 + tk2);
+        let zz = rir[(2, 2)] + 2.0 * (tk0 + tk1);
+        let xy = rir[(0, 1)] - (t.x * k.y + k.x * t.y);
+        let yz = rir[(1, 2)] - (t.y * k.z + k.y * t.z);
+        let zx = rir[(0, 2)] - (t.z * k.x + k.z * t.x);
+        Inertia { mass: m, h: g + t * m, rot: Mat3::new(xx, xy, zx, xy, yy, yz, zx, yz, zz) }
     }
 
     /// The same body expressed in frame B, given this inertia in frame A and

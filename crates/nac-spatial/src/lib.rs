@@ -47,9 +47,11 @@ mod so3;
 mod vectors;
 
 pub use articulated::ArticulatedInertia;
+pub use coriolis::CoriolisFactor;
 pub use inertia::Inertia;
 pub use regressor::{
-    bilinear_gradient, body_regressor, body_regressor_columns, body_regressor_transpose_apply, inertia_regressor,
+    BodyRegressor, bilinear_gradient, body_regressor, body_regressor_columns, body_regressor_transpose_apply,
+    inertia_regressor,
 };
 pub use se3::Se3;
 pub use so3::{

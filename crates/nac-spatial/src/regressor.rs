@@ -4,7 +4,7 @@
 //! `phi = [m, h, I_xx, I_yy, I_zz, I_xy, I_yz, I_zx]`, and these functions
 //! return the matrix (or the transposed product) that multiplies `phi`.
 
-use crate::{Force, Mat6x10, Motion, Vec3, Vec10};
+use crate::{Force, Mat3, Mat6x10, Motion, Vec3, Vec10};
 
 /// The 6x10 matrix `K(x)` with `I(phi) x = K(x) phi` (the momentum of a body
 /// moving with `x`, as a linear function of `phi`).
@@ -103,11 +103,125 @@ pub fn body_regressor_columns(a: &Motion, v: &Motion, w: &Motion) -> [Force; 10]
 /// $$ A^T\rho = G(\rho, a - \tfrac12 V\times w) - \tfrac12 G(V\times\rho, w) - \tfrac12 G(w\times\rho, V) $$
 ///
 /// with `G(x, y)` the [`bilinear_gradient`]. This is the per-link piece of the
-/// adaptation signal `b = Y^T r` (paper eq. 9 and 23).
+/// adaptation signal `b = Y^T r` (paper eq. 9 and 23). It is evaluated
+/// through the factored form [`BodyRegressor`], which costs about half as
+/// much as the three gradients (the formula above is the test reference).
 #[inline]
 pub fn body_regressor_transpose_apply(a: &Motion, v: &Motion, w: &Motion, rho: &Motion) -> Vec10 {
-    let a_eff = *a - v.cross(w) * 0.5;
-    bilinear_gradient(rho, &a_eff) - (bilinear_gradient(&v.cross(rho), w) + bilinear_gradient(&w.cross(rho), v)) * 0.5
+    BodyRegressor::new(a, v, w).transpose_apply(rho)
+}
+
+/// The body regressor `A(a, V, w)` of [`body_regressor`] in factored form,
+/// for projecting one body's regressor on many motion vectors (the
+/// multibody regressor projects it on the screw of every joint that
+/// supports the body).
+///
+/// With `V = [omega; nu]`, `w = [sigma; mu]` and
+/// `alpha = a_ang - omega x sigma / 2`, the ten columns of `A` are
+///
+/// - mass: `[0; f_m]`, a pure force, with `f_m = a_lin + sigma x nu`;
+/// - first moment `h_k`: `[e_k x f_m; M e_k]`, with
+///   `M = [alpha] + (sigma omega^T + omega sigma^T) / 2 - (omega . sigma) 1`;
+/// - rotational inertia with basis matrix `E` (`I_xx`: `e_x e_x^T`, `I_xy`:
+///   `e_x e_y^T + e_y e_x^T`, ...): `[E alpha + (omega x E sigma + sigma x E omega) / 2; 0]`,
+///   a pure moment.
+///
+/// (From the closed form of [`body_regressor`]: the moment of the mass
+/// column and the force of the inertia columns cancel, and the moment of the
+/// `h` columns collapses by the Jacobi identity.) So for `rho = [u; l]`,
+///
+/// $$ A^T\rho = \big[\,l\cdot f_m,\ \ f_m\times u + M^T l,\ \ (u\cdot n_k)_{k=1..6}\big], $$
+///
+/// 36 multiplications once the 21 numbers `f_m`, `M`, `n_k` are formed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyRegressor {
+    /// `f_m`, the force per unit mass.
+    mass: Vec3,
+    /// `M^T`, so that the linear parts of the `h` columns pair with `l` as `M^T l`.
+    moment_t: Mat3,
+    /// The moments `n_k` of the six rotational-inertia columns.
+    rot: [Vec3; 6],
+}
+
+impl BodyRegressor {
+    /// Factors `A(a, V, w)` (type docs).
+    #[inline]
+    pub fn new(a: &Motion, v: &Motion, w: &Motion) -> Self {
+        let (om, nu, sg) = (&v.ang, &v.lin, &w.ang);
+        let al = a.ang - om.cross(sg) * 0.5;
+        let mass = a.lin + sg.cross(nu);
+        // p_ab = (omega_a sigma_b + omega_b sigma_a) / 2.
+        let (p00, p11, p22) = (om.x * sg.x, om.y * sg.y, om.z * sg.z);
+        let p01 = 0.5 * (om.x * sg.y + om.y * sg.x);
+        let p12 = 0.5 * (om.y * sg.z + om.z * sg.y);
+        let p20 = 0.5 * (om.z * sg.x + om.x * sg.z);
+        let d = p00 + p11 + p22;
+        // M^T = sym - [alpha] (the symmetric part of M is p - (omega . sigma) 1).
+        #[rustfmt::skip]
+        let moment_t = Mat3::new(
+            p00 - d,  p01 + al.z, p20 - al.y,
+            p01 - al.z, p11 - d,  p12 + al.x,
+            p20 + al.y, p12 - al.x, p22 - d,
+        );
+        let rot = [
+            Vec3::new(al.x, p20, -p01),
+            Vec3::new(-p12, al.y, p01),
+            Vec3::new(p12, -p20, al.z),
+            Vec3::new(al.y - p20, al.x + p12, p00 - p11),
+            Vec3::new(p11 - p22, al.z - p01, al.y + p20),
+            Vec3::new(al.z + p01, p22 - p00, al.x - p12),
+        ];
+        Self { mass, moment_t, rot }
+    }
+
+    /// Column `k` of `A` as a force vector (as [`body_regressor_columns`]).
+    ///
+    /// # Panics
+    /// If `k >= 10`.
+    pub fn column(&self, k: usize) -> Force {
+        match k {
+            0 => Force::new(Vec3::zeros(), self.mass),
+            1..=3 => {
+                let mut e = Vec3::zeros();
+                e[k - 1] = 1.0;
+                Force::new(e.cross(&self.mass), self.moment_t.row(k - 1).transpose())
+            }
+            4..=9 => Force::new(self.rot[k - 4], Vec3::zeros()),
+            _ => panic!("BodyRegressor::column: index {k} out of range 0..10"),
+        }
+    }
+
+    /// The 6x10 matrix `A` (as [`body_regressor`]).
+    pub fn matrix(&self) -> Mat6x10 {
+        let mut out = Mat6x10::zeros();
+        for k in 0..10 {
+            let c = self.column(k);
+            out.fixed_view_mut::<3, 1>(0, k).copy_from(&c.ang);
+            out.fixed_view_mut::<3, 1>(3, k).copy_from(&c.lin);
+        }
+        out
+    }
+
+    /// `A^T rho`, the ten powers `rho . (A e_k)` (type docs); equal to
+    /// [`body_regressor_transpose_apply`].
+    #[inline]
+    pub fn transpose_apply(&self, rho: &Motion) -> Vec10 {
+        let (u, l) = (&rho.ang, &rho.lin);
+        let h = self.mass.cross(u) + self.moment_t * l;
+        let r = &self.rot;
+        Vec10::from([
+            l.dot(&self.mass),
+            h.x,
+            h.y,
+            h.z,
+            u.dot(&r[0]),
+            u.dot(&r[1]),
+            u.dot(&r[2]),
+            u.dot(&r[3]),
+            u.dot(&r[4]),
+            u.dot(&r[5]),
+        ])
+    }
 }
 
 #[cfg(test)]
@@ -159,10 +273,34 @@ mod tests {
         }
 
         #[test]
+        fn transpose_apply_matches_bilinear_gradients(a in motion(3.0), v in motion(3.0), w in motion(3.0), rho in motion(3.0)) {
+            let a_eff = a - v.cross(&w) * 0.5;
+            let expected = bilinear_gradient(&rho, &a_eff)
+                - (bilinear_gradient(&v.cross(&rho), &w) + bilinear_gradient(&w.cross(&rho), &v)) * 0.5;
+            let lhs = body_regressor_transpose_apply(&a, &v, &w, &rho);
+            prop_assert!((lhs - expected).norm() < 1e-11 * (1.0 + expected.norm()));
+        }
+
+        #[test]
         fn transpose_apply_matches_matrix(a in motion(3.0), v in motion(3.0), w in motion(3.0), rho in motion(3.0)) {
             let lhs = body_regressor_transpose_apply(&a, &v, &w, &rho);
             let rhs = body_regressor(&a, &v, &w).transpose() * rho.to_vector();
             prop_assert!((lhs - rhs).norm() < 1e-10 * (1.0 + rhs.norm()));
+        }
+
+        #[test]
+        fn factored_regressor_matches_columns(a in motion(3.0), v in motion(3.0), w in motion(3.0), rho in motion(3.0)) {
+            let f = BodyRegressor::new(&a, &v, &w);
+            let cols = body_regressor_columns(&a, &v, &w);
+            for (k, col) in cols.iter().enumerate() {
+                prop_assert!((f.column(k) - *col).coord_norm() < 1e-12 * (1.0 + col.coord_norm()));
+            }
+            let m = body_regressor(&a, &v, &w);
+            prop_assert!((f.matrix() - m).norm() < 1e-12 * (1.0 + m.norm()));
+            let expected = body_regressor_transpose_apply(&a, &v, &w, &rho);
+            prop_assert!((f.transpose_apply(&rho) - expected).norm() < 1e-11 * (1.0 + expected.norm()));
+            let expected = m.transpose() * rho.to_vector();
+            prop_assert!((f.transpose_apply(&rho) - expected).norm() < 1e-11 * (1.0 + expected.norm()));
         }
 
         #[test]

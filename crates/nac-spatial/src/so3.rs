@@ -10,6 +10,19 @@ pub fn skew(v: &Vec3) -> Mat3 {
     Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
+/// `R S R^T` for a symmetric `S`: `P = R S`, then only the six entries
+/// `(0,0), (1,1), (2,2), (0,1), (1,2), (2,0)` of `P R^T` (45 multiplications
+/// instead of 54), mirrored, so the result is exactly symmetric. For a
+/// slightly asymmetric `S` it differs from the full product at the level of
+/// the asymmetry.
+#[inline]
+pub(crate) fn rotate_symmetric(r: &Mat3, s: &Mat3) -> Mat3 {
+    let p = r * s;
+    let e = |a: usize, b: usize| p[(a, 0)] * r[(b, 0)] + p[(a, 1)] * r[(b, 1)] + p[(a, 2)] * r[(b, 2)];
+    let (xx, yy, zz, xy, yz, zx) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(2, 0));
+    Mat3::new(xx, xy, zx, xy, yy, yz, zx, yz, zz)
+}
+
 /// The vector of the skew-symmetric part of `m`: `unskew(skew(v)) = v`.
 ///
 /// For a matrix that is not skew-symmetric this returns the vector of
@@ -218,6 +231,15 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5e3), ..ProptestConfig::default() })]
+
+        #[test]
+        fn rotate_symmetric_is_congruence(w in vec3(3.1), a in vec3(2.0), b in vec3(2.0)) {
+            let r = exp_so3(&w);
+            let s = a * a.transpose() + b * b.transpose() + Mat3::from_diagonal(&a);
+            let fast = rotate_symmetric(&r, &s);
+            prop_assert!((fast - r * s * r.transpose()).norm() < 1e-12 * (1.0 + s.norm()));
+            prop_assert_eq!(fast, fast.transpose());
+        }
 
         #[test]
         fn skew_is_cross_product(a in vec3(10.0), b in vec3(10.0)) {

@@ -8,9 +8,14 @@ use nalgebra::DMatrix;
 /// The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm
 /// (RBDA table 6.2). O(n d) with `d` the depth of the tree.
 ///
-/// Composite inertias `I^c_i = I_i + sum_children X^* I^c_child X^-1` are
-/// accumulated inwards on the 10 parameters (`nac_spatial::Inertia`); then
-/// `F = I^c_i S_i` is carried inwards, `M_ji = M_ij = S_j . F`.
+/// Everything is in base coordinates (as Pinocchio does): each body's
+/// inertia is moved to the base once, `I^w_i = X_i^* I_i X_i^-1`
+/// (`nac_spatial::Inertia::transformed`, on the 10 parameters), the
+/// composites `I^c_i = I^w_i + sum_children I^c_child` are plain sums, and
+/// with the joint screws `S^w_j` in base coordinates
+/// `M_ji = M_ij = S^w_j . (I^c_i S^w_i)` for every `j` supporting `i`: one
+/// 6-vector dot product per entry instead of moving a force inwards joint by
+/// joint.
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
@@ -19,26 +24,25 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     check_len("q", q, n)?;
     update_placements(model, data, q);
     for i in 0..n {
-        data.ic[i] = *model.inertia(i);
+        let xw = &data.x_world[i];
+        data.s_world[i] = model.joint(i).screw_in(xw);
+        data.ic[i] = model.inertia(i).transformed(xw);
     }
     for i in (0..n).rev() {
         if let Some(p) = model.parent(i) {
-            let moved = data.ic[i].transformed(&data.x_parent[i]);
-            data.ic[p] += moved;
+            let ic = data.ic[i];
+            data.ic[p] += ic;
         }
     }
-    let m = &mut data.mass;
+    let m = data.mass.as_mut_slice();
     m.fill(0.0);
     for i in 0..n {
-        let mut f = data.ic[i].apply(model.motion_subspace(i));
-        m[(i, i)] = model.motion_subspace(i).dot(&f);
-        let mut j = i;
-        while let Some(p) = model.parent(j) {
-            f = data.x_parent[j].act_force(&f);
-            j = p;
-            let mji = model.motion_subspace(j).dot(&f);
-            m[(j, i)] = mji;
-            m[(i, j)] = mji;
+        let f = data.ic[i].apply(&data.s_world[i]);
+        m[i * n + i] = data.s_world[i].dot(&f);
+        for &j in model.ancestors(i) {
+            let mji = data.s_world[j].dot(&f);
+            m[i * n + j] = mji;
+            m[j * n + i] = mji;
         }
     }
     Ok(&data.mass)

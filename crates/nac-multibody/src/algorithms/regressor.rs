@@ -5,7 +5,7 @@ use super::slotine_li::outward_pass;
 use super::update_placements;
 use crate::error::{DynamicsError, check_len};
 use crate::{Data, Model};
-use nac_spatial::body_regressor_columns;
+use nac_spatial::BodyRegressor;
 use nalgebra::DMatrix;
 
 /// The Slotine-Li regressor: `Y(q, qd, a, v) Phi = M(q) a + C(q, qd) v + g(q)`
@@ -14,8 +14,12 @@ use nalgebra::DMatrix;
 /// is block upper-triangular for a chain).
 ///
 /// Block `(j, i)` is `S_j^T X_(j<-i)^* A_i(alpha_i, v_i, w_i)`, with `A_i` the
-/// body regressor of `nac-spatial`: the 10 force columns of `A_i` are moved
-/// inwards one joint at a time and projected on each joint's axis.
+/// body regressor of `nac-spatial`. It is computed as
+/// `A_i^T (X_(i<-j) S_j)`: the joint screws are taken to base coordinates
+/// once, `S^w_j`, each is brought into the frame of every body `i` it
+/// supports, `rho = X_(i<-0) S^w_j`, and the body regressor, factored once
+/// per body (`nac_spatial::BodyRegressor`), is projected on `rho` (36
+/// multiplications for the 10 entries).
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
@@ -56,28 +60,24 @@ pub fn regressor<'d>(
 
 fn fill_regressor(model: &Model, data: &mut Data) {
     let n = model.nv();
-    let y = &mut data.regressor;
+    for j in 0..n {
+        data.s_world[j] = model.joint(j).screw_in(&data.x_world[j]);
+    }
+    let y = data.regressor.as_mut_slice();
+    y.fill(0.0);
     for i in 0..n {
-        let mut cols = body_regressor_columns(&data.a[i], &data.v[i], &data.w[i]);
-        // Zero the column block above the supporting chain (other branches).
-        for c in 10 * i..10 * i + 10 {
-            y.column_mut(c).fill(0.0);
+        let body = BodyRegressor::new(&data.a[i], &data.v[i], &data.w[i]);
+        // Column block of body i; entry (j, 10 i + k) is at k n + j.
+        let block = &mut y[10 * i * n..10 * (i + 1) * n];
+        let row = body.transpose_apply(model.motion_subspace(i));
+        for (k, value) in row.iter().enumerate() {
+            block[k * n + i] = *value;
         }
-        let mut j = i;
-        loop {
-            let s = model.motion_subspace(j);
-            for (k, col) in cols.iter().enumerate() {
-                y[(j, 10 * i + k)] = s.dot(col);
-            }
-            match model.parent(j) {
-                Some(p) => {
-                    let x = &data.x_parent[j];
-                    for col in cols.iter_mut() {
-                        *col = x.act_force(col);
-                    }
-                    j = p;
-                }
-                None => break,
+        let xi = &data.x_world[i];
+        for &j in model.ancestors(i) {
+            let row = body.transpose_apply(&xi.inv_act_motion(&data.s_world[j]));
+            for (k, value) in row.iter().enumerate() {
+                block[k * n + j] = *value;
             }
         }
     }
