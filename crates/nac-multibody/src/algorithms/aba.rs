@@ -3,8 +3,6 @@
 use super::{base_acceleration, update_placements};
 use crate::error::{DynamicsError, check_len};
 use crate::{Data, Model};
-use faer::MatMut;
-use faer::dyn_stack::MemStack;
 use nac_spatial::ArticulatedInertia;
 
 /// Forward dynamics `qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))` by the
@@ -99,24 +97,9 @@ pub fn forward_dynamics_crba<'d>(
         data.qdd[i] = tau[i] - data.tau[i];
     }
     super::crba::crba(model, data, q)?;
-    data.chol.copy_from(&data.mass);
-    let l = MatMut::from_column_major_slice_mut(data.chol.as_mut_slice(), n, n);
-    let stack = MemStack::new(&mut data.chol_buf);
-    faer::linalg::cholesky::llt::factor::cholesky_in_place(
-        l,
-        Default::default(),
-        faer::Par::Seq,
-        stack,
-        Default::default(),
-    )
-    .map_err(|e| match e {
-        faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
-            DynamicsError::SingularMassMatrix { index }
-        }
-    })?;
-    let l = faer::MatRef::from_column_major_slice(data.chol.as_slice(), n, n);
-    let rhs = MatMut::from_column_major_slice_mut(data.qdd.as_mut_slice(), n, 1);
-    let stack = MemStack::new(&mut data.chol_buf);
-    faer::linalg::cholesky::llt::solve::solve_in_place(l, rhs, faer::Par::Seq, stack);
+    super::mass_solve::factor_mass_matrix(data)?;
+    let mut rhs = std::mem::take(&mut data.qdd);
+    super::mass_solve::solve_factored(data, &mut rhs);
+    data.qdd = rhs;
     Ok(&data.qdd)
 }
