@@ -56,6 +56,8 @@ fn typical_rms(law: Law, sigma: f64) -> f64 {
         Law::Euclidean => 0.6 + 4.0 * sigma,
         Law::ConstPullback => 0.05 + 0.6 * sigma,
         Law::Natural => 0.04 + 0.45 * sigma,
+        Law::NaturalExactInverse => 0.042 + 0.44 * sigma,
+        Law::NaturalRetraction => 0.038 + 0.46 * sigma,
     }
 }
 
@@ -91,7 +93,7 @@ fn write_fig1_with(dir: &Path, diverged_draws: u64) {
     let mut rng = Rng(1);
     let mut csv = format!("{TRIALS_HEADER},extra_column\n");
     let mut body = String::new();
-    for law in Law::ALL {
+    for law in Law::PAPER {
         for k in 1..=8 {
             let sigma = 0.05 * f64::from(k);
             for draw in 0..20 {
@@ -124,7 +126,7 @@ fn write_fig2(dir: &Path) {
     let mut rng = Rng(2);
     let mut rounds = format!("{ROUNDS_HEADER}\n");
     let mut trials = format!("{TRIALS_HEADER}\n");
-    for law in Law::ALL {
+    for law in Law::PAPER {
         for draw in 0..10 {
             let diverged = law == Law::Euclidean && draw == 9;
             for round in 1..=15u32 {
@@ -134,7 +136,7 @@ fn write_fig2(dir: &Path) {
                     Law::NoAdaptation => 7.5 + 6.0 * a,
                     Law::Euclidean => (1.5 + 2.0 * learn) * a,
                     Law::ConstPullback => (0.25 + 2.5 * learn) * a,
-                    Law::Natural => (0.2 + 2.5 * learn) * a,
+                    _ => (0.2 + 2.5 * learn) * a,
                 } * rng.lognormal(0.15);
                 let rms = if diverged && round > 10 { f64::INFINITY } else { rms };
                 writeln!(rounds, "fig2,,{},0.4,{},{draw},{round},{a},{rms}", law.key(), default_gain(law)).unwrap();
@@ -149,32 +151,47 @@ fn write_fig2(dir: &Path) {
 }
 
 fn write_fig3(dir: &Path) {
+    write_fig3_with(dir, None);
+}
+
+/// Fig. 3 data; with `diverge_at = Some(t)`, the No-adaptation trial of
+/// `Ellipsoid2` diverged at time `t`, as in the real output: its rounds stop
+/// at the round it reached and its time series at `t`.
+fn write_fig3_with(dir: &Path, diverge_at: Option<f64>) {
     let mut rounds = format!("{ROUNDS_HEADER}\n");
     let mut series = String::from("experiment,case,law,draw,t,rms_inst_deg\n");
     let mut trials = format!("{TRIALS_HEADER}\n");
     for (c, case) in ["Sphere", "Ellipsoid1", "Ellipsoid2"].into_iter().enumerate() {
         let scale = [1.0, 3.0, 8.0][c];
-        for law in Law::ALL {
+        for law in Law::PAPER {
             let (floor, rate): (f64, f64) = match law {
                 Law::NoAdaptation => (9.0, 0.0),
                 Law::Euclidean => (0.5, 0.02),
                 Law::ConstPullback => (0.15, 0.06),
-                Law::Natural => (0.05, 0.15),
+                _ => (0.05, 0.15),
             };
             let rms_at = |t: f64| {
                 let env = scale * (floor + (3.0 - floor.min(3.0)) * (-rate * t).exp());
                 env * (1.0 - (-t / 0.3).exp()) * (0.75 + 0.25 * (2.0 * std::f64::consts::PI * t / 5.0).sin().abs())
             };
+            let end = diverge_at.filter(|_| case == "Ellipsoid2" && law == Law::NoAdaptation);
             for round in 1..=10u32 {
                 let t = 5.0 * f64::from(round) - 2.5;
+                if end.is_some_and(|end| 5.0 * f64::from(round - 1) > end) {
+                    break;
+                }
                 writeln!(rounds, "fig3,{case},{},0,{},0,{round},0.8,{}", law.key(), default_gain(law), rms_at(t))
                     .unwrap();
             }
             for i in 0..=5000 {
                 let t = f64::from(i) * 0.01;
+                if end.is_some_and(|end| t > end) {
+                    break;
+                }
                 writeln!(series, "fig3,{case},{},0,{t},{}", law.key(), rms_at(t)).unwrap();
             }
-            trial_row(&mut trials, "fig3", case, law, 0.0, default_gain(law), 0, rms_at(25.0), 0.0, false);
+            let rms = if end.is_some() { 31.1 } else { rms_at(25.0) };
+            trial_row(&mut trials, "fig3", case, law, 0.0, default_gain(law), 0, rms, 0.0, end.is_some());
         }
     }
     fs::create_dir_all(dir.join("fig3")).unwrap();
@@ -207,6 +224,90 @@ fn write_gains(dir: &Path) {
     }
     fs::create_dir_all(dir.join("gains")).unwrap();
     fs::write(dir.join("gains/trials.csv"), csv).unwrap();
+}
+
+/// The header of `trials.csv` as the sweeps write it (a leading `trial`
+/// column, more columns than the renderer reads).
+const REAL_TRIALS_HEADER: &str = "trial,experiment,case,law,sigma,inv_gamma,draw,seed,rms_deg,rms_last_round_deg,\
+frac_inconsistent,final_divergence,final_param_error,max_torque,diverged,diverged_at,diverged_reason,redraws,ticks";
+
+/// Gains data with all six laws, in the layout of the real `trials.csv`.
+/// The natural law's three steppings nearly coincide at small gains; at the
+/// largest gain the explicit Euler step diverges most often.
+fn write_gains_all_laws(dir: &Path) {
+    let mut rng = Rng(6);
+    let mut csv = format!("{REAL_TRIALS_HEADER}\n");
+    let mut trial = 0;
+    let mut row = |csv: &mut String, law: Law, sigma: f64, g: f64, draw: u64, rms: f64, diverged: bool| {
+        let (rms, at, reason) = if diverged {
+            (31.5, "0.873", "tracking error 180.4 deg exceeds the bound 180.0 deg")
+        } else {
+            (rms, "", "")
+        };
+        writeln!(
+            csv,
+            "{trial},gains,,{},{sigma},{g},{draw},{},{rms},{rms},0,inf,0.5,24.1,{diverged},{at},{reason},5,20000",
+            law.key(),
+            7000 + draw
+        )
+        .unwrap();
+        trial += 1;
+    };
+    for sigma in [0.2, 0.4] {
+        for draw in 0..8 {
+            row(
+                &mut csv,
+                Law::NoAdaptation,
+                sigma,
+                0.0,
+                draw,
+                typical_rms(Law::NoAdaptation, sigma) * rng.lognormal(0.2),
+                false,
+            );
+        }
+        for law in Law::ALL.into_iter().skip(1) {
+            let best = default_gain(law);
+            for k in -2..=2 {
+                let g = best * 10f64.powi(k);
+                for draw in 0..8 {
+                    let slow = typical_rms(law, sigma) * 10f64.powf(-0.4 * f64::from(k));
+                    let diverged = k == 2
+                        && match law {
+                            Law::Euclidean => true,
+                            Law::Natural => draw < 3,
+                            Law::NaturalExactInverse => draw < 1,
+                            _ => false,
+                        };
+                    row(&mut csv, law, sigma, g, draw, slow * rng.lognormal(0.2), diverged);
+                }
+            }
+        }
+    }
+    fs::create_dir_all(dir.join("gains")).unwrap();
+    fs::write(dir.join("gains/trials.csv"), csv).unwrap();
+}
+
+/// The text of every `<text>` element of an SVG, trimmed.
+fn svg_texts(path: &Path) -> Vec<String> {
+    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.split("<text")
+        .skip(1)
+        .filter_map(|t| t.split_once('>')?.1.split_once("</text>"))
+        .map(|(t, _)| t.trim().to_owned())
+        .collect()
+}
+
+/// The law labels found in the SVG's texts (a legend entry may carry a
+/// ` (n diverged)` suffix), in [`Law::ALL`] order.
+fn laws_in_svg(path: &Path) -> Vec<Law> {
+    let texts = svg_texts(path);
+    Law::ALL
+        .into_iter()
+        .filter(|law| {
+            let label = law.label();
+            texts.iter().any(|t| t == label || t.strip_prefix(label).is_some_and(|rest| rest.ends_with(" diverged)")))
+        })
+        .collect()
 }
 
 /// Asserts that `path` is a PNG of the expected size with real content.
@@ -263,6 +364,57 @@ fn renders_all_four_experiments() {
     }
     check_svg(&dir.join("fig1/fig1_rms.svg"), &["[deg]", "3 diverged"]);
     check_svg(&dir.join("fig3/fig3.svg"), &["Sphere", "Ellipsoid1", "Ellipsoid2", "[s]"]);
+    // Only the laws in the data are shown: no entry for the other natural steppings.
+    for svg in ["fig1/fig1_rms.svg", "fig1/fig1_consistency.svg", "fig2/fig2.svg", "fig3/fig3.svg", "gains/gains.svg"] {
+        assert_eq!(laws_in_svg(&dir.join(svg)), Law::PAPER, "{svg}");
+        let text = fs::read_to_string(dir.join(svg)).unwrap();
+        assert!(!text.contains("exact P") && !text.contains("retraction"), "{svg}");
+    }
+}
+
+#[test]
+fn gains_with_all_six_laws() {
+    let dir = scratch("gains-six-laws");
+    write_gains_all_laws(&dir);
+    let written = plot_all(&dir).unwrap();
+    assert_eq!(written, vec![dir.join("gains/gains.png"), dir.join("gains/gains.svg")]);
+    check_png(&written[0]);
+    let svg = &written[1];
+    assert_eq!(laws_in_svg(svg), Law::ALL);
+    check_svg(svg, &["Natural (exact P⁻¹ step)", "Natural (retraction)", "diverged (count)", "σ = 0.2", "σ = 0.4"]);
+    let texts = svg_texts(svg);
+    // The caption names each adaptive law's default gain, the new ones included.
+    let caption: String = texts.iter().filter(|t| !t.starts_with("Lines")).cloned().collect::<Vec<_>>().join(" ");
+    assert!(caption.contains("Natural (exact P⁻¹ step)\u{a0}1") && caption.contains("Natural (retraction)\u{a0}1"));
+    // Divergence counts at the largest gain: Euclidean 8, Natural 3, exact P⁻¹ 1 (per panel).
+    for count in ["8", "3", "1"] {
+        assert!(texts.iter().filter(|t| *t == count).count() >= 2, "count {count}: {texts:?}");
+    }
+}
+
+#[test]
+fn new_laws_have_distinct_keys_labels_and_paper_gains() {
+    assert_eq!(Law::ALL.len(), 6);
+    assert_eq!(&Law::ALL[..4], &Law::PAPER);
+    assert_eq!(Law::from_key("natural-exact-inverse"), Some(Law::NaturalExactInverse));
+    assert_eq!(Law::from_key("natural-retraction"), Some(Law::NaturalRetraction));
+    assert_eq!(Law::NaturalExactInverse.label(), "Natural (exact P⁻¹ step)");
+    assert_eq!(Law::NaturalRetraction.label(), "Natural (retraction)");
+    assert_eq!(Law::NaturalExactInverse.paper_inv_gamma(), Some(1.0));
+    assert_eq!(Law::NaturalRetraction.paper_inv_gamma(), Some(1.0));
+    // Plotting order: the new steppings come right after `natural`.
+    assert!(Law::Natural < Law::NaturalExactInverse && Law::NaturalExactInverse < Law::NaturalRetraction);
+}
+
+#[test]
+fn fig3_with_a_trial_that_diverged_early() {
+    let dir = scratch("fig3-diverged");
+    write_fig3_with(&dir, Some(1.117));
+    let written = plot_all(&dir).unwrap();
+    assert_eq!(written.len(), 2);
+    check_png(&written[0]);
+    check_svg(&written[1], &["No-adaptation (1 diverged)", "diverged (count)"]);
+    assert_eq!(laws_in_svg(&written[1]), Law::PAPER);
 }
 
 #[test]
@@ -351,7 +503,7 @@ fn wrong_field_count_names_the_line() {
 #[test]
 fn invalid_values_are_rejected() {
     for (name, from, to, column) in [
-        ("unknown-law", ",natural,", ",newton,", "law"),
+        ("unknown-law", ",natural,", ",natural-euler,", "law"),
         ("bad-bool", ",false,", ",maybe,", "diverged"),
         ("negative-sigma", "fig1,,natural,0.05,", "fig1,,natural,-0.05,", "sigma"),
     ] {
@@ -364,6 +516,21 @@ fn invalid_values_are_rejected() {
         let (_, message) = error_of(&dir);
         let prefix = format!("{} line {line}: column `{column}`: ", path.display());
         assert!(message.starts_with(&prefix), "{name}: {message}");
+    }
+}
+
+#[test]
+fn unknown_law_lists_the_accepted_names() {
+    let dir = scratch("unknown-law-message");
+    write_fig1(&dir);
+    let path = dir.join("fig1/trials.csv");
+    let text = fs::read_to_string(&path).unwrap();
+    fs::write(&path, text.replacen(",natural,", ",newton,", 1)).unwrap();
+    let (e, message) = error_of(&dir);
+    assert!(matches!(e, PlotError::Parse { .. }), "{e:?}");
+    assert!(message.contains("cannot parse `newton` as a law ("), "{message}");
+    for law in Law::ALL {
+        assert!(message.contains(&format!("`{}`", law.key())), "{message} lacks {}", law.key());
     }
 }
 

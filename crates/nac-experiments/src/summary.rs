@@ -51,7 +51,10 @@ pub struct RoundRow {
     pub rms_deg: f64,
 }
 
-fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<(usize, csv::StringRecord)>), ExperimentError> {
+/// A CSV file's header and its records with their 1-based line numbers.
+type CsvTable = (Vec<String>, Vec<(usize, csv::StringRecord)>);
+
+fn read_csv(path: &Path) -> Result<CsvTable, ExperimentError> {
     let mut reader = csv::Reader::from_path(path).map_err(|e| ExperimentError::Csv {
         path: path.to_path_buf(),
         line: 1,
@@ -211,7 +214,9 @@ pub struct Group {
 /// Groups trials by (law, case, sigma, 1/gamma) and computes their statistics,
 /// in a stable order.
 pub fn groups(rows: &[TrialRow]) -> Vec<Group> {
-    let mut map: BTreeMap<((usize, String), String, u64, u64), Vec<&TrialRow>> = BTreeMap::new();
+    // Key: (law order, case, sigma bits, 1/gamma bits).
+    type Key = ((usize, String), String, u64, u64);
+    let mut map: BTreeMap<Key, Vec<&TrialRow>> = BTreeMap::new();
     for r in rows {
         map.entry((law_order(&r.law), r.case.clone(), r.sigma.to_bits(), r.inv_gamma.to_bits())).or_default().push(r);
     }
@@ -265,7 +270,7 @@ pub fn fig1_claims(gs: &[Group]) -> Vec<Claim> {
     let mut sigmas: Vec<f64> = gs.iter().map(|g| g.sigma).collect();
     sigmas.sort_by(f64::total_cmp);
     sigmas.dedup();
-    let mut ok = sigmas.len() > 0;
+    let mut ok = !sigmas.is_empty();
     let mut ev = String::new();
     for &s in &sigmas {
         let at = |l: &str| mean_rms(gs, l, |g| g.sigma == s);
@@ -365,7 +370,9 @@ pub fn fig2_claims(rounds: &[RoundRow]) -> Vec<Claim> {
 /// Claims about Figure 3 (sec. V-B).
 pub fn fig3_claims(rounds: &[RoundRow]) -> Vec<Claim> {
     let laws = ["no-adaptation", "euclidean", "const-pullback", "natural"];
-    let summary = |case: &str| -> Option<(BTreeMap<&str, f64>, BTreeMap<&str, f64>)> {
+    // Per law: mean RMS over rounds, and RMS of the last round.
+    type PerLaw<'a> = BTreeMap<&'a str, f64>;
+    let summary = |case: &str| -> Option<(PerLaw<'_>, PerLaw<'_>)> {
         let mut all = BTreeMap::new();
         let mut last = BTreeMap::new();
         for l in laws {
@@ -578,7 +585,7 @@ mod tests {
     fn statistics() {
         let s = stats(&[1.0, 2.0, 3.0, 10.0]);
         assert_eq!((s.n, s.mean, s.median), (4, 4.0, 2.5));
-        assert!((s.std - (((9.0 + 4.0 + 1.0 + 36.0) / 3.0) as f64).sqrt()).abs() < 1e-12);
+        assert!((s.std - ((9.0f64 + 4.0 + 1.0 + 36.0) / 3.0).sqrt()).abs() < 1e-12);
         assert_eq!(stats(&[]).n, 0);
         assert_eq!(stats(&[5.0]).std, 0.0);
     }

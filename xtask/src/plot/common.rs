@@ -56,6 +56,8 @@ pub(crate) fn law_color(law: Law) -> RGBColor {
         Law::Euclidean => RGBColor(0, 114, 178),
         Law::ConstPullback => RGBColor(0, 158, 115),
         Law::Natural => RGBColor(213, 94, 0),
+        Law::NaturalExactInverse => RGBColor(204, 121, 167),
+        Law::NaturalRetraction => RGBColor(86, 180, 233),
     }
 }
 
@@ -66,6 +68,10 @@ pub(crate) enum Marker {
     Square,
     Triangle,
     Diamond,
+    /// A triangle pointing down.
+    TriangleDown,
+    /// A five-pointed star.
+    Star,
 }
 
 /// Fixed marker of each law.
@@ -75,6 +81,8 @@ pub(crate) fn law_marker(law: Law) -> Marker {
         Law::Euclidean => Marker::Triangle,
         Law::ConstPullback => Marker::Diamond,
         Law::Natural => Marker::Circle,
+        Law::NaturalExactInverse => Marker::TriangleDown,
+        Law::NaturalRetraction => Marker::Star,
     }
 }
 
@@ -94,6 +102,15 @@ pub(crate) fn marker_points(marker: Marker, r: i32) -> Vec<(i32, i32)> {
         }
         Marker::Triangle => vec![(0, -r - 2), (r + 1, r * 3 / 4), (-r - 1, r * 3 / 4)],
         Marker::Diamond => vec![(0, -r - 2), (r, 0), (0, r + 2), (-r, 0)],
+        Marker::TriangleDown => vec![(0, r + 2), (r + 1, -r * 3 / 4), (-r - 1, -r * 3 / 4)],
+        Marker::Star => (0..10)
+            .map(|k| {
+                // Alternating outer and inner vertices, the first pointing up.
+                let radius = if k % 2 == 0 { f64::from(r + 3) } else { 0.45 * f64::from(r + 3) };
+                let a = f64::from(k) * std::f64::consts::PI / 5.0;
+                ((radius * a.sin()).round() as i32, (-radius * a.cos()).round() as i32)
+            })
+            .collect(),
     }
 }
 
@@ -261,7 +278,7 @@ pub(crate) fn frame<DB: DrawingBackend>(
     Ok(body)
 }
 
-/// Splits `text` at spaces into lines no wider than `max_width` pixels.
+/// Splits `text` at spaces (not at no-break spaces) into lines no wider than `max_width` pixels.
 fn wrap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
@@ -270,7 +287,8 @@ fn wrap<DB: DrawingBackend>(
 ) -> Result<Vec<String>, String> {
     let mut lines: Vec<String> = Vec::new();
     let mut current = String::new();
-    for word in text.split_whitespace() {
+    // Split at ordinary spaces only: a no-break space (U+00A0) binds a value to its label.
+    for word in text.split([' ', '\t', '\n']).filter(|w| !w.is_empty()) {
         let candidate = if current.is_empty() { word.to_owned() } else { format!("{current} {word}") };
         let (w, _) = area.estimate_text_size(&candidate, style).map_err(err)?;
         if w as i32 > max_width && !current.is_empty() {
@@ -538,9 +556,13 @@ pub(crate) fn lin_axis(lo: f64, hi: f64, ticks: Vec<f64>) -> Axis {
 }
 
 /// A logarithmic axis over `[lo, hi]` with the ticks of [`log_ticks`].
+/// Beyond about four decades the labels are powers of ten only, written
+/// `10ᵏ` (no `3×10ᵏ` in between).
 pub(crate) fn log_axis(lo: f64, hi: f64, max_labels: usize) -> Axis {
+    let decades = (hi / lo).log10();
+    let sci = decades > 4.01;
+    let max_labels = if sci { max_labels.min(decades.floor() as usize + 1) } else { max_labels };
     let (major, minor) = log_ticks(lo, hi, max_labels);
-    let sci = (hi / lo).log10() > 4.01;
     Axis { lo, hi, log: true, major, minor, sci }
 }
 
@@ -644,15 +666,146 @@ pub(crate) fn draw_band_runs<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws a plain polyline (points sorted by x), clamped to the y range.
+/// Shortest segment, in pixels, of a polyline drawn by [`draw_line`].
+///
+/// The bitmap backend strokes a polyline wider than one pixel as a single
+/// polygon with mitred joins at integer pixel coordinates, so a dense time
+/// series (several samples per pixel) comes out jagged, with spikes at the
+/// rounding kinks and holes where the outline crosses itself.
+const MIN_SEGMENT_PX: i32 = 3;
+
+/// Draws a plain polyline (points sorted by x), clamped to the y range and
+/// thinned to segments of at least [`MIN_SEGMENT_PX`] pixels.
 pub(crate) fn draw_line<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     points: &[(f64, f64)],
     style: ShapeStyle,
 ) -> Drawn {
     let pts: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (x, clamp_y(chart, y))).collect();
+    let pixels: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+    let pts: Vec<(f64, f64)> = thin(&pixels, MIN_SEGMENT_PX).into_iter().map(|i| pts[i]).collect();
     chart.draw_series(LineSeries::new(pts, style)).map_err(err)?;
     Ok(())
+}
+
+/// Indices of the points of a pixel polyline to keep so that consecutive
+/// kept points are at least `min_px` apart; the first and last points are
+/// always kept (the last replaces a kept point closer than `min_px`).
+pub(crate) fn thin(pixels: &[(i32, i32)], min_px: i32) -> Vec<usize> {
+    let far = |a: (i32, i32), b: (i32, i32)| {
+        let (dx, dy) = (i64::from(a.0 - b.0), i64::from(a.1 - b.1));
+        dx * dx + dy * dy >= i64::from(min_px) * i64::from(min_px)
+    };
+    let mut kept: Vec<usize> = Vec::new();
+    for (i, &p) in pixels.iter().enumerate() {
+        match kept.last() {
+            None => kept.push(i),
+            Some(&j) if far(pixels[j], p) => kept.push(i),
+            Some(_) if i + 1 == pixels.len() => {
+                if kept.len() > 1 {
+                    kept.pop();
+                }
+                kept.push(i);
+            }
+            Some(_) => {}
+        }
+    }
+    kept
+}
+
+/// A divergence mark: `count` diverged trials of `law` at abscissa `x`,
+/// drawn as a cross and the count at the top edge of a chart.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mark {
+    pub(crate) x: f64,
+    pub(crate) count: usize,
+    pub(crate) law: Law,
+}
+
+/// Distance in pixels from the top of the plotting area to the first row of marks.
+const MARK_TOP: i32 = 22;
+/// Marks closer than this horizontally (in pixels) are stacked.
+const MARK_WIDTH: i32 = 46;
+
+fn mark_step(fonts: Fonts) -> i32 {
+    (fonts.note * 1.25).round() as i32
+}
+
+/// The number of rows the marks may take: one per law with a mark.
+pub(crate) fn mark_rows(marks: &[Mark]) -> usize {
+    marks.iter().map(|m| m.law).collect::<BTreeSet<Law>>().len()
+}
+
+/// Pixels below the top of the plotting area taken by `rows` rows of marks.
+pub(crate) fn marks_height(rows: usize, fonts: Fonts) -> f64 {
+    if rows == 0 { 0.0 } else { f64::from(MARK_TOP + mark_step(fonts) * (rows as i32 - 1) + 30) }
+}
+
+/// Clearance in pixels between a value drawn with a marker and the edge of
+/// the plotting area.
+pub(crate) const MARKER_PX: f64 = 18.0;
+
+/// Bounds of a logarithmic axis for `values` drawn with markers: the
+/// [`log_bounds`], widened (to `{1, 2, 5} x 10^k`) so that the positive
+/// finite values stay at least `top_px` pixels below the top and
+/// `bottom_px` pixels above the bottom of a plotting area `height` pixels tall.
+pub(crate) fn log_bounds_px(values: &[f64], top_px: f64, bottom_px: f64, height: f64) -> (f64, f64) {
+    let (mut y0, mut y1) = log_bounds(values.iter().copied());
+    let positive = values.iter().copied().filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = positive.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if hi <= 0.0 || height <= 0.0 {
+        return (y0, y1);
+    }
+    let (ft, fb) = ((top_px / height).clamp(0.0, 0.45), (bottom_px / height).clamp(0.0, 0.3));
+    // Widening one end shrinks the other end's margin in pixels: iterate.
+    for _ in 0..8 {
+        let span = (y1 / y0).ln();
+        let (top_ok, bottom_ok) = ((y1 / hi).ln() >= ft * span * 0.999, (lo / y0).ln() >= fb * span * 0.999);
+        if top_ok && bottom_ok {
+            break;
+        }
+        // The span that fits both margins exactly, at least the current one.
+        let need = ((hi / lo).ln() / (1.0 - ft - fb)).max(span);
+        if !top_ok {
+            y1 = nice_ceil((hi.ln() + ft * need).exp() * (1.0 + 1e-9));
+        }
+        if !bottom_ok {
+            y0 = nice_floor((lo.ln() - fb * need).exp() * (1.0 - 1e-9));
+        }
+    }
+    (y0, y1)
+}
+
+/// Draws `marks` at the top edge of `chart`: a cross in the law's colour and
+/// the count. A mark within [`MARK_WIDTH`] pixels of an earlier one goes one
+/// row lower (at most [`mark_rows`] rows).
+pub(crate) fn draw_marks<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, marks: &[Mark], fonts: Fonts) -> Drawn {
+    let (_, top) = chart.as_coord_spec().y_spec().bounds();
+    let rows = mark_rows(marks).max(1);
+    let mut placed: Vec<(i32, usize)> = Vec::new();
+    for m in marks.iter().filter(|m| m.count > 0) {
+        let px = chart.backend_coord(&(m.x, top)).0;
+        let row = (0..rows)
+            .find(|r| !placed.iter().any(|&(x, pr)| pr == *r && (x - px).abs() < MARK_WIDTH))
+            .unwrap_or(rows - 1);
+        placed.push((px, row));
+        let color = law_color(m.law);
+        let dy = MARK_TOP + mark_step(fonts) * row as i32;
+        let style = font(fonts.note).color(&color).pos(Pos::new(HPos::Left, VPos::Center));
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((m.x, top))
+                    + Cross::new((0, dy), 10, color.stroke_width(4))
+                    + Text::new(m.count.to_string(), (14, dy), style),
+            ))
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The legend entry explaining the divergence marks.
+pub(crate) fn marks_legend() -> LegendEntry {
+    LegendEntry { label: "diverged (count)".to_owned(), color: RGBColor(40, 40, 40), sample: Sample::Cross }
 }
 
 /// Reduces a long time series to at most about `2 * buckets` points while
@@ -751,6 +904,16 @@ mod tests {
     }
 
     #[test]
+    fn wide_log_axes_label_powers_of_ten_only() {
+        let axis = log_axis(0.01, 200.0, 10);
+        assert_eq!(axis.major, vec![0.01, 0.1, 1.0, 10.0, 100.0]);
+        assert_eq!(axis.label(100.0), "10²");
+        let axis = log_axis(0.1, 100.0, 7);
+        assert_eq!(axis.label(0.3), "0.3");
+        assert!(axis.major.iter().any(|v| (v - 0.3).abs() < 1e-12), "{:?}", axis.major);
+    }
+
+    #[test]
     fn linear_ticks_are_nice() {
         assert_eq!(linear_ticks(0.0, 100.0, 5), vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0]);
         assert_eq!(linear_ticks(0.02, 0.43, 9), vec![0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4]);
@@ -781,6 +944,35 @@ mod tests {
         assert_eq!(fmt_sci(5e-5), "5×10⁻⁵");
         assert_eq!(fmt_value(5e-5), "5e-5");
         assert_eq!(fmt_value(0.4), "0.4");
+    }
+
+    #[test]
+    fn log_bounds_leave_room_for_markers_and_marks() {
+        let values = [0.62, 3.0, 29.0];
+        let (y0, y1) = log_bounds_px(&values, 0.0, 0.0, 200.0);
+        assert_eq!((y0, y1), log_bounds(values));
+        let (y0, y1) = log_bounds_px(&values, 60.0, 18.0, 200.0);
+        let span = (y1 / y0).ln();
+        assert!((y1 / 29.0).ln() / span >= 0.3 * 0.999, "{y0} {y1}");
+        assert!((0.62 / y0).ln() / span >= 0.09 * 0.999, "{y0} {y1}");
+        assert!(y0 <= 0.5 && y1 >= 50.0);
+        // Nothing positive: the default axis.
+        assert_eq!(log_bounds_px(&[0.0, f64::NAN], 60.0, 18.0, 200.0), (0.1, 10.0));
+    }
+
+    #[test]
+    fn thinning_keeps_long_segments_and_the_ends() {
+        // Sub-pixel steps along x are merged into segments of >= 3 px.
+        let pixels: Vec<(i32, i32)> = (0..10).map(|x| (x, 5)).collect();
+        assert_eq!(thin(&pixels, 3), vec![0, 3, 6, 9]);
+        // A deep dip spanning one pixel column is kept.
+        let dip = [(0, 0), (1, 0), (1, 40), (2, 0), (3, 0)];
+        assert_eq!(thin(&dip, 3), vec![0, 2, 4]);
+        // The last point replaces a kept point that is too close.
+        assert_eq!(thin(&[(0, 0), (5, 0), (6, 0)], 3), vec![0, 2]);
+        assert_eq!(thin(&[(0, 0), (1, 0)], 3), vec![0, 1]);
+        assert_eq!(thin(&[(0, 0)], 3), vec![0]);
+        assert!(thin(&[], 3).is_empty());
     }
 
     #[test]

@@ -324,7 +324,12 @@ impl Row<'_> {
     }
 
     fn law(&self, col: Col) -> Result<Law, PlotError> {
-        Law::from_key(self.text(col))
-            .ok_or_else(|| self.parse_error(col, "a law (`no-adaptation`, `euclidean`, `const-pullback` or `natural`)"))
+        Law::from_key(self.text(col)).ok_or_else(|| {
+            self.parse_error(
+                col,
+                "a law (`no-adaptation`, `euclidean`, `const-pullback`, `natural`, `natural-exact-inverse` or \
+                 `natural-retraction`)",
+            )
+        })
     }
 }

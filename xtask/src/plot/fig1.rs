@@ -8,8 +8,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::common::{
-    BandPoint, Drawn, Figure, Fonts, LegendEntry, draw_band_runs, draw_mesh, err, expect_single, fmt_value, frame, key,
-    labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis, log_bounds, save,
+    BandPoint, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, draw_band_runs, draw_marks, draw_mesh, err,
+    expect_single, fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
+    log_bounds_px, mark_rows, marks_height, marks_legend, save,
 };
 use super::csvdata::{Trial, read_trials};
 use super::stats::{Summary, summarize};
@@ -23,6 +24,7 @@ struct SigmaPoint {
     /// Inconsistent time [%] of all trials with a finite value.
     inconsistent_pct: Option<Summary>,
     total: usize,
+    diverged: usize,
 }
 
 /// The points of one law, sorted by sigma.
@@ -42,11 +44,9 @@ fn build(trials: &[Trial]) -> Vec<LawSeries> {
         }
         let Some(first) = by_sigma.values().next().and_then(|v| v.first()) else { continue };
         let inv_gamma = first.inv_gamma;
-        let mut diverged = 0;
-        let points = by_sigma
+        let points: Vec<SigmaPoint> = by_sigma
             .into_iter()
             .map(|(k, rows)| {
-                diverged += rows.iter().filter(|t| t.diverged).count();
                 let rms: Vec<f64> = rows.iter().filter(|t| !t.diverged).map(|t| t.rms_deg).collect();
                 let pct: Vec<f64> = rows
                     .iter()
@@ -58,9 +58,11 @@ fn build(trials: &[Trial]) -> Vec<LawSeries> {
                     rms: summarize(&rms),
                     inconsistent_pct: summarize(&pct),
                     total: rows.len(),
+                    diverged: rows.iter().filter(|t| t.diverged).count(),
                 }
             })
             .collect();
+        let diverged = points.iter().map(|p| p.diverged).sum();
         out.push(LawSeries { law, inv_gamma, points, diverged });
     }
     out
@@ -105,7 +107,7 @@ fn gains_caption(series: &[LawSeries]) -> String {
     let gains: Vec<String> = series
         .iter()
         .filter(|s| s.law != Law::NoAdaptation)
-        .map(|s| format!("{} {}", s.law.label(), fmt_value(s.inv_gamma)))
+        .map(|s| format!("{}\u{a0}{}", s.law.label(), fmt_value(s.inv_gamma)))
         .collect();
     let draws = series.iter().flat_map(|s| s.points.iter().map(|p| p.total)).max().unwrap_or(0);
     if gains.is_empty() {
@@ -122,16 +124,35 @@ struct RmsFigure<'a> {
 impl Figure for RmsFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let fonts = Fonts::SINGLE;
-        let legend: Vec<LegendEntry> = self.series.iter().map(|s| LegendEntry::law(s.law, s.diverged)).collect();
-        let caption = [
-            "Lines: mean over draws; bands: 10th–90th percentile; diverged trials excluded.".to_owned(),
-            gains_caption(self.series),
-        ];
-        let body = frame(root, fonts, "Fig. 1(a): tracking error vs. initial-estimate noise", &legend, &caption)?;
         let (x0, x1, ticks, offset) = sigma_axis(self.series);
-        let (y0, y1) = log_bounds(
-            self.series.iter().flat_map(|s| s.points.iter().filter_map(|p| p.rms)).flat_map(|r| [r.p10, r.mean, r.p90]),
-        );
+        let marks: Vec<Mark> = self
+            .series
+            .iter()
+            .flat_map(|s| {
+                let dx = dodge(self.series, s.law, offset);
+                s.points.iter().map(move |p| Mark { x: p.sigma + dx, count: p.diverged, law: s.law })
+            })
+            .filter(|m| m.count > 0)
+            .collect();
+        let mut legend: Vec<LegendEntry> = self.series.iter().map(|s| LegendEntry::law(s.law, s.diverged)).collect();
+        let excluded = if marks.is_empty() {
+            "diverged trials excluded"
+        } else {
+            legend.push(marks_legend());
+            "diverged trials excluded and counted at the top edge"
+        };
+        let caption =
+            [format!("Lines: mean over draws; bands: 10th–90th percentile; {excluded}."), gains_caption(self.series)];
+        let body = frame(root, fonts, "Fig. 1(a): tracking error vs. initial-estimate noise", &legend, &caption)?;
+        let values: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter_map(|p| p.rms))
+            .flat_map(|r| [r.p10, r.mean, r.p90])
+            .collect();
+        let plot_h = f64::from(body.dim_in_pixel().1) - 120.0;
+        let top_px = marks_height(mark_rows(&marks), fonts).max(MARKER_PX);
+        let (y0, y1) = log_bounds_px(&values, top_px, MARKER_PX, plot_h);
         let mut chart = ChartBuilder::on(&body)
             .margin_left(20)
             .margin_right(50)
@@ -153,6 +174,7 @@ impl Figure for RmsFigure<'_> {
                 .collect();
             draw_band_runs(&mut chart, &pts, law_color(s.law), law_marker(s.law), 4)?;
         }
+        draw_marks(&mut chart, &marks, fonts)?;
         Ok(())
     }
 }

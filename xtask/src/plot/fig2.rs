@@ -10,8 +10,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    BandPoint, Drawn, Figure, Fonts, LegendEntry, draw_band_series, draw_mesh, err, expect_single, fmt_value, font,
-    frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis, log_bounds, save,
+    BandPoint, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, draw_band_series, draw_marks, draw_mesh, err,
+    expect_single, fmt_value, font, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks,
+    log_axis, log_bounds_px, mark_rows, marks_height, marks_legend, save,
 };
 use super::csvdata::{Round, Trial, read_rounds, read_trials};
 use super::stats::{Summary, summarize};
@@ -43,6 +44,9 @@ pub(crate) struct RoundSeries {
     pub(crate) rounds: Vec<(u32, Summary)>,
     /// Number of distinct trials left out because they diverged or hold non-finite errors.
     pub(crate) excluded: usize,
+    /// Per round, the number of the left-out trials that diverged in it: at
+    /// their first non-finite round, else at the last round they reached.
+    pub(crate) diverged_in: Vec<(u32, usize)>,
     /// Number of distinct draws.
     pub(crate) draws: usize,
 }
@@ -65,9 +69,31 @@ pub(crate) fn round_series(rounds: &[&Round], diverged: &HashSet<TrialKey>) -> V
             by_round.entry(r.round).or_default().push(r.rms_deg);
         }
         let rounds = by_round.into_iter().filter_map(|(n, v)| summarize(&v).map(|s| (n, s))).collect();
-        out.push(RoundSeries { law, rounds, excluded: bad.len(), draws: draws.len() });
+        // The round in which each left-out trial diverged.
+        let mut ended: BTreeMap<TrialKey, (Option<u32>, u32)> = BTreeMap::new();
+        for r in rows.iter().filter(|r| bad.contains(&key_of(r))) {
+            let e = ended.entry(key_of(r)).or_insert((None, r.round));
+            if !r.rms_deg.is_finite() {
+                e.0 = Some(e.0.map_or(r.round, |n| n.min(r.round)));
+            }
+            e.1 = e.1.max(r.round);
+        }
+        let mut diverged_in: BTreeMap<u32, usize> = BTreeMap::new();
+        for (first_bad, last) in ended.into_values() {
+            *diverged_in.entry(first_bad.unwrap_or(last)).or_default() += 1;
+        }
+        let diverged_in = diverged_in.into_iter().collect();
+        out.push(RoundSeries { law, rounds, excluded: bad.len(), diverged_in, draws: draws.len() });
     }
     out
+}
+
+/// The divergence marks of round series, one per law and round.
+pub(crate) fn round_marks(series: &[RoundSeries]) -> Vec<Mark> {
+    series
+        .iter()
+        .flat_map(|s| s.diverged_in.iter().map(|&(n, count)| Mark { x: f64::from(n), count, law: s.law }))
+        .collect()
 }
 
 /// Band points (mean, 10th-90th percentile) of a round series.
@@ -115,14 +141,23 @@ struct Fig2 {
 impl Figure for Fig2 {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn {
         let fonts = Fonts::SINGLE;
-        let legend: Vec<LegendEntry> = self.series.iter().map(|s| LegendEntry::law(s.law, s.excluded)).collect();
+        let marks = round_marks(&self.series);
+        let mut legend: Vec<LegendEntry> = self.series.iter().map(|s| LegendEntry::law(s.law, s.excluded)).collect();
+        if !marks.is_empty() {
+            legend.push(marks_legend());
+        }
         let sigma = match self.sigmas.as_slice() {
             [s] => format!(" (σ = {})", fmt_value(*s)),
             _ => String::new(),
         };
         let draws = self.series.iter().map(|s| s.draws).max().unwrap_or(0);
+        let excluded = if marks.is_empty() {
+            "diverged trials excluded"
+        } else {
+            "diverged trials excluded and counted (×) in the round they diverged"
+        };
         let caption = [
-            format!("Lines: mean over {draws} draws; bands: 10th–90th percentile; diverged trials excluded."),
+            format!("Lines: mean over {draws} draws; bands: 10th–90th percentile; {excluded}."),
             "Grey bars: amplitude A of the desired joint trajectory in each round.".to_owned(),
         ];
         let title = format!("Fig. 2: RMS error per round, varied amplitudes{sigma}");
@@ -168,9 +203,15 @@ impl Figure for Fig2 {
                 .map_err(err)?;
         }
 
-        let (y0, y1) = log_bounds(
-            self.series.iter().flat_map(|s| s.rounds.iter().map(|r| r.1)).flat_map(|s| [s.p10, s.mean, s.p90]),
-        );
+        let values: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.rounds.iter().map(|r| r.1))
+            .flat_map(|s| [s.p10, s.mean, s.p90])
+            .collect();
+        let plot_h = f64::from(bottom.dim_in_pixel().1) - 122.0;
+        let top_px = marks_height(mark_rows(&marks), fonts).max(MARKER_PX);
+        let (y0, y1) = log_bounds_px(&values, top_px, MARKER_PX, plot_h);
         let mut chart = ChartBuilder::on(&bottom)
             .margin_left(20)
             .margin_right(50)
@@ -186,6 +227,7 @@ impl Figure for Fig2 {
         for s in &self.series {
             draw_band_series(&mut chart, &round_points(s), law_color(s.law), law_marker(s.law), 1, 4)?;
         }
+        draw_marks(&mut chart, &marks, fonts)?;
         Ok(())
     }
 }

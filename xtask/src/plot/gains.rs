@@ -9,9 +9,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    BandPoint, Chart, Drawn, Figure, Fonts, LegendEntry, Sample, bold, draw_band_runs, draw_mesh, err, expect_single,
-    fmt_value, font, frame, key, labels_for_height, law_color, law_marker, log_axis, log_bounds, nice_ceil, nice_floor,
-    save,
+    BandPoint, Chart, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, Sample, bold, draw_band_runs, draw_marks,
+    draw_mesh, err, expect_single, fmt_value, frame, key, labels_for_height, law_color, law_marker, log_axis,
+    log_bounds_px, mark_rows, marks_height, marks_legend, nice_ceil, nice_floor, save,
 };
 use super::csvdata::{Trial, read_trials};
 use super::stats::{Summary, summarize};
@@ -84,6 +84,17 @@ pub(crate) fn render(dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     save(&Gains { panels: build(&trials) }, &dir.join("gains"))
 }
 
+impl Panel {
+    /// The divergence marks: per law and gain, the number of diverged trials.
+    fn marks(&self) -> Vec<Mark> {
+        self.laws
+            .iter()
+            .flat_map(|(law, pts)| pts.iter().map(|g| Mark { x: g.inv_gamma, count: g.diverged, law: *law }))
+            .filter(|m| m.count > 0)
+            .collect()
+    }
+}
+
 struct Gains {
     panels: Vec<Panel>,
 }
@@ -109,16 +120,12 @@ impl Figure for Gains {
         legend.extend(laws.iter().map(|&law| LegendEntry::law(law, 0)));
         legend
             .push(LegendEntry { label: "paper's 1/γ".to_owned(), color: RGBColor(40, 40, 40), sample: Sample::Ring });
-        if self.panels.iter().any(|p| p.laws.iter().any(|(_, pts)| pts.iter().any(|g| g.diverged > 0))) {
-            legend.push(LegendEntry {
-                label: "diverged (count)".to_owned(),
-                color: RGBColor(40, 40, 40),
-                sample: Sample::Cross,
-            });
+        if self.panels.iter().any(|p| !p.marks().is_empty()) {
+            legend.push(marks_legend());
         }
         let defaults: Vec<String> = laws
             .iter()
-            .filter_map(|l| l.paper_inv_gamma().map(|g| format!("{} {}", l.label(), fmt_value(g))))
+            .filter_map(|l| l.paper_inv_gamma().map(|g| format!("{}\u{a0}{}", l.label(), fmt_value(g))))
             .collect();
         let draws = self
             .panels
@@ -165,16 +172,19 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
             (w / 2 + 50, header_h as i32 / 2),
         )
         .map_err(err)?;
-    let values = panel
+    let values: Vec<f64> = panel
         .laws
         .iter()
         .flat_map(|(_, pts)| pts.iter().filter_map(|g| g.rms))
         .flat_map(|s| [s.p10, s.mean, s.p90])
-        .chain(panel.reference.map(|r| r.mean));
-    let (y0, y1) = log_bounds(values);
-    // Head room for the divergence marks.
-    let y1 = nice_ceil(y1 * 2.0);
+        .chain(panel.reference.map(|r| r.mean))
+        .collect();
     let height = rest.dim_in_pixel().1;
+    // Room for the markers and rings, and for the divergence marks at the top.
+    let marks = panel.marks();
+    let plot_h = f64::from(height) - 98.0;
+    let top_px = marks_height(mark_rows(&marks), fonts).max(MARKER_PX + 8.0);
+    let (y0, y1) = log_bounds_px(&values, top_px, MARKER_PX + 8.0, plot_h);
     let mut chart = ChartBuilder::on(&rest)
         .margin_left(10)
         .margin_right(30)
@@ -200,12 +210,12 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, 
             .map_err(err)?;
     }
     for (law, points) in &panel.laws {
-        draw_law(&mut chart, *law, points, fonts)?;
+        draw_law(&mut chart, *law, points)?;
     }
-    Ok(())
+    draw_marks(&mut chart, &marks, fonts)
 }
 
-fn draw_law<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, law: Law, points: &[GainPoint], fonts: Fonts) -> Drawn {
+fn draw_law<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, law: Law, points: &[GainPoint]) -> Drawn {
     let color = law_color(law);
     // A gain where every trial diverged has no mean and breaks the line.
     let pts: Vec<Option<BandPoint>> =
@@ -219,25 +229,6 @@ fn draw_law<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, law: Law, points: &[G
                 .draw_series(std::iter::once(Circle::new((default, s.mean), 20, color.stroke_width(4))))
                 .map_err(err)?;
         }
-    }
-    // Divergence marks: a cross and the count at the top edge.
-    let (_, top) = chart.as_coord_spec().y_spec().bounds();
-    let offset = match law {
-        Law::Euclidean => 0,
-        Law::ConstPullback => 1,
-        _ => 2,
-    };
-    let style = font(fonts.note).color(&color).pos(Pos::new(HPos::Left, VPos::Center));
-    for g in points.iter().filter(|g| g.diverged > 0) {
-        let dy = 22 + 34 * offset;
-        let label = format!("{}", g.diverged);
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((g.inv_gamma, top))
-                    + Cross::new((0, dy), 10, color.stroke_width(4))
-                    + Text::new(label, (14, dy), style.clone()),
-            ))
-            .map_err(err)?;
     }
     Ok(())
 }

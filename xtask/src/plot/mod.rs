@@ -20,7 +20,12 @@
 //! Statistics conventions (shared by all figures, see [`stats`]): lines are
 //! the mean over draws; shaded bands are the 10th-90th percentile over draws
 //! (linear interpolation between order statistics); trials flagged
-//! `diverged=true` are excluded from both and counted in the legend.
+//! `diverged=true` are excluded from both, counted in the legend and marked
+//! with a cross and their count at the top edge where they diverged (per
+//! sigma, round or gain; in Fig. 3's time series, at the last sample).
+//!
+//! Each figure shows only the laws present in its data, in the fixed order
+//! of [`Law::ALL`], with a fixed colour and marker per law.
 //!
 //! Text is rendered with the DejaVu Sans font embedded in the `dejavu` crate,
 //! registered once under the family name `sans-serif`, so no system font
@@ -132,8 +137,9 @@ pub enum PlotError {
     Font,
 }
 
-/// One of the four adaptation laws compared in the paper, in the paper's
-/// order (which is also the plotting order).
+/// An adaptation law: the four compared in the paper, in the paper's order,
+/// followed by two other time steppings of the natural law. This is also
+/// the fixed plotting order; a figure shows only the laws in its data.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Law {
     /// Fixed estimate, `Phi_hat(t) = Phi_hat(0)`.
@@ -142,13 +148,30 @@ pub enum Law {
     Euclidean,
     /// Constant gain from the pullback metric at the initial estimate.
     ConstPullback,
-    /// The natural adaptation law, eq. (27).
+    /// The natural adaptation law, eq. (27), stepped by explicit Euler in `P`
+    /// as in the paper.
     Natural,
+    /// The natural law stepped exactly in `P^-1`, `P <- (P^-1 + h B)^-1`
+    /// (eq. (27) is linear in `P^-1`; `B` held over the control period).
+    NaturalExactInverse,
+    /// The natural law stepped by the exponential retraction (a geodesic
+    /// step of the affine-invariant metric on the SPD cone).
+    NaturalRetraction,
 }
 
 impl Law {
     /// All laws in plotting order.
-    pub const ALL: [Law; 4] = [Law::NoAdaptation, Law::Euclidean, Law::ConstPullback, Law::Natural];
+    pub const ALL: [Law; 6] = [
+        Law::NoAdaptation,
+        Law::Euclidean,
+        Law::ConstPullback,
+        Law::Natural,
+        Law::NaturalExactInverse,
+        Law::NaturalRetraction,
+    ];
+
+    /// The four laws compared in the paper (sec. V), in its order.
+    pub const PAPER: [Law; 4] = [Law::NoAdaptation, Law::Euclidean, Law::ConstPullback, Law::Natural];
 
     /// The identifier used in the CSV `law` column, e.g. `const-pullback`.
     pub fn key(self) -> &'static str {
@@ -157,6 +180,8 @@ impl Law {
             Law::Euclidean => "euclidean",
             Law::ConstPullback => "const-pullback",
             Law::Natural => "natural",
+            Law::NaturalExactInverse => "natural-exact-inverse",
+            Law::NaturalRetraction => "natural-retraction",
         }
     }
 
@@ -165,23 +190,26 @@ impl Law {
         Law::ALL.into_iter().find(|law| law.key() == key)
     }
 
-    /// The legend label used in the paper, e.g. `Const. pullback`.
+    /// The legend label, e.g. `Const. pullback` (the paper's for its four laws).
     pub fn label(self) -> &'static str {
         match self {
             Law::NoAdaptation => "No-adaptation",
             Law::Euclidean => "Euclidean",
             Law::ConstPullback => "Const. pullback",
             Law::Natural => "Natural",
+            Law::NaturalExactInverse => "Natural (exact P⁻¹ step)",
+            Law::NaturalRetraction => "Natural (retraction)",
         }
     }
 
-    /// The paper's adaptation speed `1/gamma` for this law (sec. V), or `None`
-    /// for [`Law::NoAdaptation`], which does not adapt.
+    /// The paper's adaptation speed `1/gamma` for this law (sec. V; the
+    /// natural law's for its other time steppings), or `None` for
+    /// [`Law::NoAdaptation`], which does not adapt.
     pub fn paper_inv_gamma(self) -> Option<f64> {
         match self {
             Law::NoAdaptation => None,
             Law::Euclidean => Some(5e-5),
-            Law::ConstPullback | Law::Natural => Some(1.0),
+            Law::ConstPullback | Law::Natural | Law::NaturalExactInverse | Law::NaturalRetraction => Some(1.0),
         }
     }
 }
