@@ -171,6 +171,12 @@ pub enum DynamicsError {
     },
 }
 
+/// Checks the lengths of several input vectors against the model's `n`.
+#[inline]
+pub(crate) fn check_lens(n: usize, inputs: &[(&'static str, &[f64])]) -> Result<(), DynamicsError> {
+    inputs.iter().try_for_each(|(what, v)| check_len(what, v, n))
+}
+
 /// Checks the length of an input vector.
 #[inline]
 pub(crate) fn check_len(what: &'static str, v: &[f64], expected: usize) -> Result<(), DynamicsError> {

@@ -1,7 +1,7 @@
 //! Forward dynamics: the articulated-body algorithm, and CRBA + Cholesky.
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_len, check_lens};
 use crate::{Data, Model};
 use nac_spatial::ArticulatedInertia;
 
@@ -20,9 +20,7 @@ pub fn aba<'d>(
     tau: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("tau", tau, n)?;
+    check_lens(n, &[("q", q), ("qd", qd), ("tau", tau)])?;
     update_placements(model, data, q);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {

@@ -1,7 +1,7 @@
 //! The Christoffel-consistent Coriolis matrix `C(q, qd)`.
 
 use super::update_placements;
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_lens};
 use crate::{Data, Model};
 use nac_spatial::Motion;
 use nalgebra::DMatrix;
@@ -34,8 +34,7 @@ pub fn coriolis_matrix<'d>(
     qd: &[f64],
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
+    check_lens(n, &[("q", q), ("qd", qd)])?;
     update_placements(model, data, q);
     // Velocities in base coordinates, screws and their rates.
     for i in 0..n {

@@ -1,7 +1,7 @@
 //! Kinetic and potential energy.
 
 use super::update_placements;
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_len, check_lens};
 use crate::{Data, Model};
 
 /// Kinetic energy `1/2 qd^T M(q) qd = sum_i 1/2 v_i . (I_i v_i)`. O(n).
@@ -10,8 +10,7 @@ use crate::{Data, Model};
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
+    check_lens(n, &[("q", q), ("qd", qd)])?;
     update_placements(model, data, q);
     let mut e = 0.0;
     for i in 0..n {

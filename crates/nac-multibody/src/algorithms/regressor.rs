@@ -3,7 +3,7 @@
 
 use super::slotine_li::outward_pass;
 use super::update_placements;
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_lens};
 use crate::{Data, Model};
 use nac_spatial::BodyRegressor;
 use nalgebra::DMatrix;
@@ -32,10 +32,7 @@ pub fn slotine_li_regressor<'d>(
     a: &[f64],
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("v", v, n)?;
-    check_len("a", a, n)?;
+    check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a)])?;
     update_placements(model, data, q);
     outward_pass(model, data, qd, v, a);
     fill_regressor(model, data);

@@ -1,7 +1,7 @@
 //! The recursive Newton-Euler algorithm (RBDA table 5.1).
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_len, check_lens};
 use crate::{Data, Model};
 
 /// Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` by the recursive
@@ -22,9 +22,7 @@ pub fn rnea<'d>(
     qdd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("qdd", qdd, n)?;
+    check_lens(n, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_placements(model, data, q);
     let a0 = base_acceleration(model);
     for i in 0..n {

@@ -4,7 +4,7 @@
 //! gives the adaptation signal `b = Y^T r` without forming `Y`.
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_len, check_lens};
 use crate::{Data, Model};
 use nac_spatial::{Motion, body_regressor_transpose_apply};
 
@@ -50,10 +50,7 @@ pub fn slotine_li<'d>(
     a: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
     let n = model.nv();
-    check_len("q", q, n)?;
-    check_len("qd", qd, n)?;
-    check_len("v", v, n)?;
-    check_len("a", a, n)?;
+    check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a)])?;
     update_placements(model, data, q);
     outward_pass(model, data, qd, v, a);
     inward_pass(model, data);
