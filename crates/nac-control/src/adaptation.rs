@@ -87,7 +87,10 @@ struct LinkState {
     phi: Vec10,
     /// `P_hat` (natural) or `P_hat(0)` (constant pullback).
     p: Mat4,
-    /// `P_hat^-1`, kept by the exact step in `P^-1`.
+    /// `P_hat^-1`, accumulated by the exact step in `P^-1` (which is
+    /// `nac_spd::update::exact_inverse_step` computed from the stored inverse),
+    /// or `P_hat(0)^-1` for the constant pullback; not kept up to date by the
+    /// other natural steps, which do not use it.
     p_inv: Mat4,
     consistent: bool,
 }
@@ -196,9 +199,11 @@ impl Adaptation {
         total
     }
 
-    /// The Euclidean norm of `Phi_hat - Phi` over the adapted links.
+    /// The Euclidean norm of `Phi_hat - Phi` over the adapted links
+    /// (infinite, never NaN, if an estimate is not finite).
     pub fn param_error_norm(&self, truth: &Model) -> f64 {
-        self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>().sqrt()
+        let e = self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>().sqrt();
+        if e.is_nan() { f64::INFINITY } else { e }
     }
 
     /// The parameter part `V_p` of the Lyapunov function (table above),
@@ -253,10 +258,6 @@ impl Adaptation {
                 AdaptationLaw::Natural(kind) => {
                     let bm = adjoint(&bi);
                     match kind {
-                        NaturalStep::Euler => {
-                            s.p = nac_spd::update::euler_step(&s.p, &bm, h);
-                            s.consistent = Cholesky4::new(&s.p).is_some();
-                        }
                         NaturalStep::ExactInverse => {
                             // d(P^-1)/dt = B / gamma, exactly, with B held.
                             let next = s.p_inv + bm * h;
@@ -266,8 +267,9 @@ impl Adaptation {
                             s.p = chol.inverse();
                             s.consistent = true;
                         }
-                        NaturalStep::Retraction => {
-                            s.p = nac_spd::update::retraction_step(&s.p, &bm, h)
+                        NaturalStep::Euler | NaturalStep::Retraction => {
+                            s.p = kind
+                                .apply(&s.p, &bm, h)
                                 .map_err(|source| ControlError::LeftCone { link: name.clone(), source })?;
                             s.consistent = Cholesky4::new(&s.p).is_some();
                         }
@@ -275,8 +277,41 @@ impl Adaptation {
                     s.phi = inertial_params(&s.p);
                 }
             }
+            if !s.phi.iter().all(|x| x.is_finite()) {
+                return Err(ControlError::NonFinite("adapted parameter estimate"));
+            }
             estimate.set_link_params(s.body, &s.phi);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wam() -> Model {
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap()
+    }
+
+    #[test]
+    fn each_natural_step_is_the_one_nac_spd_tests_and_benchmarks() {
+        // The controller keeps P^-1 for the exact step; it must agree with
+        // nac_spd::update::exact_inverse_step (and the others with NaturalStep::apply).
+        let est = wam();
+        let links: Vec<usize> = (0..7).collect();
+        let b: Vec<f64> = (0..70).map(|k| 0.3 * ((k as f64) * 0.77).sin()).collect();
+        for step in NaturalStep::ALL {
+            let mut adapted = est.clone();
+            let mut a = Adaptation::new(AdaptationLaw::Natural(step), 2.0, &est, &links).unwrap();
+            a.update(&b, 1e-3, &mut adapted).unwrap();
+            for i in 0..7 {
+                let p = pseudo_inertia(est.link_params(i));
+                let bm = adjoint(&Vec10::from_column_slice(&b[10 * i..10 * i + 10]));
+                let expected = step.apply(&p, &bm, 2e-3).unwrap();
+                let ours = pseudo_inertia(adapted.link_params(i));
+                assert!((ours - expected).norm() < 1e-12 * expected.norm(), "{} link {i}", step.name());
+            }
+        }
     }
 }

@@ -62,7 +62,9 @@ impl Termination {
     }
 }
 
-/// The study's per-run metrics. None of them is ever NaN.
+/// The study's per-run metrics. None of them is ever NaN; the divergence and
+/// parameter error are infinite when an estimate became inconsistent or
+/// blew up.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {
     /// RMS tracking error over the run, in degrees: the square root of the
@@ -219,7 +221,8 @@ pub fn simulate(
     let mut done_ticks = 0;
 
     for k in 0..ticks {
-        let t = k as f64 * dt_control;
+        // k / rate rather than k * dt: exact for whole milliseconds at 1 kHz.
+        let t = k as f64 / config.control_rate;
         reference.eval(t, &mut desired);
         let (q, qd) = (plant.q(), plant.qd());
         // Divergence checks on the state and the tracking error.
@@ -245,15 +248,18 @@ pub fn simulate(
             };
             break;
         }
-        if !controller.adaptation().all_consistent() {
-            inconsistent_ticks += 1;
-        }
-        let deg2 = err2 * (180.0 / std::f64::consts::PI).powi(2);
-        let round = reference.round_at(t);
-        round_sum[round] += deg2;
-        round_count[round] += n;
-        total_sum += deg2;
-        total_count += n;
+        // The estimate this tick uses, before the tick adapts it.
+        let inconsistent = !controller.adaptation().all_consistent();
+        let recording = config.record_every.is_some_and(|every| k % every == 0);
+        let (divergence, param_error) = if recording {
+            controller.adaptation().consistency_margins(&mut margins);
+            (
+                controller.adaptation().divergence_to(plant.model()),
+                controller.adaptation().param_error_norm(plant.model()),
+            )
+        } else {
+            (0.0, 0.0)
+        };
         if needs_acceleration {
             match plant.acceleration(&held) {
                 Ok(a) => qdd.copy_from_slice(a),
@@ -271,10 +277,16 @@ pub fn simulate(
                 break;
             }
         }
+        // The tick succeeded: it counts.
+        inconsistent_ticks += usize::from(inconsistent);
+        let deg2 = err2 * (180.0 / std::f64::consts::PI).powi(2);
+        let round = reference.round_at(t);
+        round_sum[round] += deg2;
+        round_count[round] += n;
+        total_sum += deg2;
+        total_count += n;
         max_torque = held.iter().fold(max_torque, |m, u| m.max(u.abs()));
-        if let (Some(rec), Some(every)) = (record.as_mut(), config.record_every)
-            && k % every == 0
-        {
+        if let Some(rec) = record.as_mut().filter(|_| recording) {
             rec.t.push(t);
             rec.q.extend_from_slice(plant.q());
             rec.qd.extend_from_slice(plant.qd());
@@ -285,10 +297,9 @@ pub fn simulate(
             rec.q_desired.extend_from_slice(&desired.q);
             rec.torque.extend_from_slice(&held);
             rec.rms_inst_deg.push((deg2 / n as f64).sqrt());
-            controller.adaptation().consistency_margins(&mut margins);
             rec.consistency.extend_from_slice(&margins);
-            rec.divergence.push(controller.adaptation().divergence_to(plant.model()));
-            rec.param_error.push(controller.adaptation().param_error_norm(plant.model()));
+            rec.divergence.push(divergence);
+            rec.param_error.push(param_error);
         }
         done_ticks = k + 1;
         let mut failed = None;
@@ -317,7 +328,7 @@ pub fn simulate(
     let metrics = Metrics {
         rms_deg: rms(total_sum, total_count),
         rms_last_round_deg,
-        frac_inconsistent: if done_ticks == 0 { 0.0 } else { inconsistent_ticks as f64 / done_ticks.max(1) as f64 },
+        frac_inconsistent: if done_ticks == 0 { 0.0 } else { inconsistent_ticks as f64 / done_ticks as f64 },
         max_torque,
         final_divergence: controller.adaptation().divergence_to(plant.model()),
         final_param_error: controller.adaptation().param_error_norm(plant.model()),

@@ -353,8 +353,35 @@ fn a_diverging_run_is_reported_with_finite_metrics() {
     let Termination::Diverged { t, reason } = &out.termination else { panic!("expected divergence, got {out:?}") };
     assert!(*t < 5.0 && !reason.is_empty());
     let m = &out.metrics;
-    for x in [m.rms_deg, m.rms_last_round_deg, m.frac_inconsistent, m.max_torque] {
+    for x in
+        [m.rms_deg, m.rms_last_round_deg, m.frac_inconsistent, m.max_torque, m.final_divergence, m.final_param_error]
+    {
         assert!(!x.is_nan(), "{m:?}");
+    }
+    assert!(m.frac_inconsistent <= 1.0);
+    // The retraction far above its gain blows the estimate up: still no NaN anywhere.
+    for seed in [1, 2] {
+        let out = run(
+            ControlLaw::paper(),
+            AdaptationLaw::Natural(NaturalStep::Retraction),
+            1e3,
+            noisy(&wam(), 0.2, seed),
+            1,
+            &SimConfig::default(),
+        );
+        assert!(out.termination.diverged(), "{:?}", out.termination);
+        let m = &out.metrics;
+        for x in [
+            m.rms_deg,
+            m.rms_last_round_deg,
+            m.frac_inconsistent,
+            m.max_torque,
+            m.final_divergence,
+            m.final_param_error,
+        ] {
+            assert!(!x.is_nan(), "{m:?}");
+        }
+        assert!(m.frac_inconsistent <= 1.0 && m.ticks > 0);
     }
 }
 

@@ -126,8 +126,10 @@ impl Writer {
         let mut files = Vec::new();
         for &t in tables {
             let path = dir.join(t.file());
-            let fresh = !path.exists();
             let mut f = OpenOptions::new().create(true).append(true).open(&path).map_err(io(&path))?;
+            // Empty also when a run was killed between creating the file and
+            // writing its header.
+            let fresh = f.metadata().map_err(io(&path))?.len() == 0;
             if fresh {
                 f.write_all(format!("{}\n", t.header()).as_bytes()).map_err(io(&path))?;
             }
@@ -198,13 +200,21 @@ fn truncate_partial_line(path: &Path) -> Result<(), ExperimentError> {
 }
 
 /// Keeps only the rows of `keep` trials (and the header) in a table, after
-/// cutting an incomplete last line.
-pub(crate) fn filter_table(path: &Path, keep: &HashSet<usize>) -> Result<(), ExperimentError> {
+/// cutting an incomplete last line; checks the header.
+pub(crate) fn filter_table(path: &Path, header: &str, keep: &HashSet<usize>) -> Result<(), ExperimentError> {
     if !path.exists() {
         return Ok(());
     }
     truncate_partial_line(path)?;
     let text = std::fs::read_to_string(path).map_err(io(path))?;
+    if let Some(first) = text.lines().next()
+        && first != header
+    {
+        return Err(ExperimentError::Mismatch {
+            path: path.to_path_buf(),
+            message: format!("unexpected header `{first}` (expected `{header}`)"),
+        });
+    }
     let mut out = String::with_capacity(text.len());
     for (k, line) in text.lines().enumerate() {
         let keep_line =

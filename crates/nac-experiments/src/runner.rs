@@ -9,7 +9,7 @@ use crate::trial::{Trial, TrialOutput, enumerate, run_trial};
 use nac_multibody::Model;
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
@@ -55,7 +55,8 @@ pub struct RunOptions {
     pub threads: usize,
     /// Run only this shard (into `<out>/shards/K-of-N/`).
     pub shard: Option<Shard>,
-    /// Stop after this many new trials (for tests of interruption).
+    /// Stop after writing this many new trials, dropping whatever else has
+    /// been computed, as an interruption would (for tests of resume).
     pub max_new_trials: Option<usize>,
 }
 
@@ -127,15 +128,13 @@ pub fn run(
     let keep: HashSet<usize> = done.iter().copied().collect();
     for t in &tables {
         if *t != Table::Trials {
-            filter_table(&dir.join(t.file()), &keep)?;
+            filter_table(&dir.join(t.file()), t.header(), &keep)?;
         }
     }
+    let _lock = lock_folder(&dir)?;
     let mut writer = Writer::open(&dir, &tables)?;
     let skipped = done.len();
-    let mut todo: Vec<Trial> = trials[skipped..].to_vec();
-    if let Some(max) = options.max_new_trials {
-        todo.truncate(max);
-    }
+    let todo: Vec<Trial> = trials[skipped..].to_vec();
     let total = trials.len();
     progress(skipped, total);
 
@@ -145,44 +144,74 @@ pub fn run(
         .map_err(|e| ExperimentError::Invalid { experiment: exp.name.clone(), message: format!("thread pool: {e}") })?;
     let (tx, rx) = mpsc::channel::<(usize, Result<TrialOutput, ExperimentError>)>();
     let n_todo = todo.len();
+    // Stop writing after this many trials (tests of interruption), as if killed.
+    let n_write = options.max_new_trials.map_or(n_todo, |m| m.min(n_todo));
     let stop = AtomicBool::new(false);
+    // Trials are handed out in order, so the results waiting for an earlier
+    // one are never more than about one per worker: an interrupted run loses
+    // only the trials in flight.
+    let next_trial = AtomicUsize::new(0);
+    let mut written = 0;
     let result = std::thread::scope(|scope| -> Result<(), ExperimentError> {
-        let todo = &todo;
-        let stop = &stop;
+        let (todo, stop, next_trial) = (&todo, &stop, &next_trial);
         scope.spawn(move || {
-            pool.install(|| {
-                use rayon::prelude::*;
-                todo.par_iter().enumerate().for_each_with(tx, |tx, (pos, trial)| {
-                    if stop.load(Ordering::Relaxed) {
-                        return;
-                    }
-                    // The receiver only goes away on error; then the rest is moot.
-                    let _ = tx.send((pos, run_trial(exp, robot, trial)));
-                });
+            pool.scope(|s| {
+                for _ in 0..pool.current_num_threads() {
+                    let tx = tx.clone();
+                    s.spawn(move |_| {
+                        while !stop.load(Ordering::Relaxed) {
+                            let pos = next_trial.fetch_add(1, Ordering::Relaxed);
+                            let Some(trial) = todo.get(pos) else { break };
+                            // The receiver only goes away on error or
+                            // interruption; then the rest is moot.
+                            if tx.send((pos, run_trial(exp, robot, trial))).is_err() {
+                                break;
+                            }
+                        }
+                    });
+                }
             });
         });
-        let fail = |e: ExperimentError| {
-            stop.store(true, Ordering::Relaxed);
-            e
-        };
-        // Reorder buffer: write position `next` as soon as it is here.
+        let halt = || stop.store(true, Ordering::Relaxed);
+        // Reorder buffer: write position `written` as soon as it is here.
         let mut pending: BTreeMap<usize, TrialOutput> = BTreeMap::new();
-        let mut next = 0;
         for (pos, res) in rx.iter() {
-            pending.insert(pos, res.map_err(fail)?);
-            while let Some(out) = pending.remove(&next) {
-                writer.write(&rows(&exp.name, &out)).map_err(fail)?;
-                next += 1;
-                progress(skipped + next, total);
+            if written == n_write {
+                break;
             }
-            if next == n_todo {
+            pending.insert(pos, res.inspect_err(|_| halt())?);
+            while written < n_write
+                && let Some(out) = pending.remove(&written)
+            {
+                writer.write(&rows(&exp.name, &out)).inspect_err(|_| halt())?;
+                written += 1;
+                progress(skipped + written, total);
+            }
+            if written == n_write {
                 break;
             }
         }
+        halt();
         Ok(())
     });
     result?;
-    Ok(RunReport { dir, total, skipped, ran: n_todo, wall_seconds: start.elapsed().as_secs_f64() })
+    Ok(RunReport { dir, total, skipped, ran: written, wall_seconds: start.elapsed().as_secs_f64() })
+}
+
+/// Takes an exclusive advisory lock on `<dir>/.lock` for the life of the
+/// returned file, so that two sweeps never append to the same folder. The
+/// operating system drops the lock when the process ends, however it ends,
+/// so an interrupted sweep never leaves a stale lock behind.
+fn lock_folder(dir: &Path) -> Result<std::fs::File, ExperimentError> {
+    let path = dir.join(".lock");
+    let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(io(&path))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            Err(ExperimentError::Mismatch { path, message: "another sweep is writing to this folder right now".into() })
+        }
+        Err(std::fs::TryLockError::Error(e)) => Err(ExperimentError::Io { path, source: e }),
+    }
 }
 
 /// Writes `experiment.toml`, or checks that the one there is this experiment.

@@ -275,6 +275,12 @@ impl Experiment {
                 if payloads.is_empty() {
                     return Err(self.invalid("`payloads` is empty"));
                 }
+                if self.draws != 1 {
+                    return Err(self.invalid(format!(
+                        "payload cases are not random: `draws` must be 1, not {} (the trials would be identical)",
+                        self.draws
+                    )));
+                }
                 for p in payloads.iter().chain(std::iter::once(guess)) {
                     Shape::from(p.shape)
                         .params(p.mass)
@@ -384,6 +390,9 @@ impl Experiment {
             Adapted::All => Ok((0..n).collect()),
             Adapted::Last => Ok(vec![n - 1]),
             Adapted::Links(l) => {
+                if let Some(b) = l.iter().enumerate().find_map(|(k, b)| l[..k].contains(b).then_some(*b)) {
+                    return Err(self.invalid(format!("adapted link {b} is listed twice")));
+                }
                 if let Some(b) = l.iter().find(|&&b| b >= n) {
                     return Err(self.invalid(format!("adapted link {b} does not exist (the robot has {n})")));
                 }

@@ -317,7 +317,7 @@ pub fn fig1_claims(gs: &[Group]) -> Vec<Claim> {
         Claim {
             source: "sec. V-A",
             text: "Natural and Const. pullback estimates are always physically consistent",
-            holds: Some(geo_max == 0.0),
+            holds: gs.iter().any(|g| g.law == "natural" || g.law == "const-pullback").then_some(geo_max == 0.0),
             evidence: format!("largest fraction of time inconsistent in any trial: {:.3} %", 100.0 * geo_max),
         },
         Claim {
@@ -417,7 +417,14 @@ pub fn fig3_claims(rounds: &[RoundRow]) -> Vec<Claim> {
             source: "sec. V-B",
             text: "For Ellipsoid1 (pipe-shaped, far from the sphere guess) Natural does not converge better than the others",
             holds: Some(best(&last) != "natural"),
-            evidence: format!("lowest last-round error: {} ({:.3} deg; natural {:.3}); lowest mean over rounds: {}", best(&last), last[best(&last).as_str()], last["natural"], best(&all)),
+            evidence: format!(
+                "lowest last-round error: {} ({:.3} deg; Natural {:.3}, Const. pullback {:.3}); lowest mean over rounds: {}",
+                best(&last),
+                last[best(&last).as_str()],
+                last["natural"],
+                last["const-pullback"],
+                best(&all)
+            ),
         });
     }
     let none = round_means(rounds, "no-adaptation", "Ellipsoid2");
@@ -472,7 +479,7 @@ fn verdict(h: Option<bool>) -> &'static str {
 }
 
 fn fmt_stats(s: &Stats) -> String {
-    if s.n == 0 { "-".into() } else { format!("{:.3} | {:.3} | {:.3}", s.mean, s.std, s.median) }
+    if s.n == 0 { "- | - | -".into() } else { format!("{:.3} | {:.3} | {:.3}", s.mean, s.std, s.median) }
 }
 
 /// Writes the tables of one experiment's groups as Markdown.
@@ -570,7 +577,7 @@ pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
         if timing.exists() {
             let text = std::fs::read_to_string(&timing).map_err(io(&timing))?;
             let total: f64 = text.lines().skip(1).filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok()).sum();
-            let _ = writeln!(s, "Simulation time summed over trials: {total:.1} s of CPU.\n");
+            let _ = writeln!(s, "Wall time summed over trials (each on one worker thread): {total:.1} s.\n");
         }
     }
     let _ = writeln!(s, "## The paper's claims, checked\n\n{}", claims_table(&claims));
