@@ -25,15 +25,6 @@ fn estimate() -> Model {
     m
 }
 
-const LAWS: [AdaptationLaw; 6] = [
-    AdaptationLaw::NoAdaptation,
-    AdaptationLaw::Euclidean,
-    AdaptationLaw::ConstPullback,
-    AdaptationLaw::Natural(NaturalStep::Euler),
-    AdaptationLaw::Natural(NaturalStep::ExactInverse),
-    AdaptationLaw::Natural(NaturalStep::Retraction),
-];
-
 fn controller(law: AdaptationLaw) -> AdaptiveController {
     let est = estimate();
     let links: Vec<usize> = (0..7).collect();
@@ -41,7 +32,7 @@ fn controller(law: AdaptationLaw) -> AdaptiveController {
     AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap()
 }
 
-#[divan::bench(args = LAWS.map(|l| l.name()))]
+#[divan::bench(args = AdaptationLaw::ALL.map(|l| l.name()))]
 fn control_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
     let mut c = controller(AdaptationLaw::from_name(name).unwrap());
     let reference = Reference::uniform(7, 0.8, 5.0, 4);

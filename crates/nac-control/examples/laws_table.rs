@@ -7,8 +7,8 @@
 //! `cargo run --release -p nac-control --example laws_table [-- SEED]`
 
 use nac_control::{
-    Adaptation, AdaptationLaw, AdaptiveController, ControlLaw, NaturalStep, Plant, Reference, SimConfig,
-    perturbed_estimate, simulate,
+    Adaptation, AdaptationLaw, AdaptiveController, ControlLaw, Plant, Reference, SimConfig, perturbed_estimate,
+    simulate,
 };
 use nac_multibody::Model;
 use rand::SeedableRng;
@@ -31,14 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{:<24} {:>9} {:>12} {:>14} {:>16} {:>9}",
         "law", "1/gamma", "RMS (deg)", "last rd (deg)", "inconsistent (%)", "wall (s)"
     );
-    let laws = [
-        AdaptationLaw::NoAdaptation,
-        AdaptationLaw::Euclidean,
-        AdaptationLaw::ConstPullback,
-        AdaptationLaw::Natural(NaturalStep::Euler),
-        AdaptationLaw::Natural(NaturalStep::ExactInverse),
-        AdaptationLaw::Natural(NaturalStep::Retraction),
-    ];
+    let laws = AdaptationLaw::ALL;
     for law in laws {
         let adaptation = Adaptation::new(law, law.paper_inv_gamma(), &estimate, &links)?;
         let mut controller =

@@ -41,6 +41,16 @@ impl AdaptationLaw {
         AdaptationLaw::Natural(NaturalStep::Euler),
     ];
 
+    /// Every law, with each step of the natural law, in a fixed order.
+    pub const ALL: [AdaptationLaw; 6] = [
+        AdaptationLaw::NoAdaptation,
+        AdaptationLaw::Euclidean,
+        AdaptationLaw::ConstPullback,
+        AdaptationLaw::Natural(NaturalStep::Euler),
+        AdaptationLaw::Natural(NaturalStep::ExactInverse),
+        AdaptationLaw::Natural(NaturalStep::Retraction),
+    ];
+
     /// The paper's gains (sec. V): `1/gamma = 5e-5` for Euclidean and `1` for
     /// the constant pullback and natural laws (0 for no adaptation).
     pub fn paper_inv_gamma(self) -> f64 {
@@ -67,16 +77,7 @@ impl AdaptationLaw {
 
     /// The law with this [`AdaptationLaw::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        [
-            AdaptationLaw::NoAdaptation,
-            AdaptationLaw::Euclidean,
-            AdaptationLaw::ConstPullback,
-            AdaptationLaw::Natural(NaturalStep::Euler),
-            AdaptationLaw::Natural(NaturalStep::ExactInverse),
-            AdaptationLaw::Natural(NaturalStep::Retraction),
-        ]
-        .into_iter()
-        .find(|l| l.name() == name)
+        Self::ALL.into_iter().find(|l| l.name() == name)
     }
 }
 

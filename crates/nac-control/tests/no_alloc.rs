@@ -68,14 +68,7 @@ fn control_ticks_and_plant_steps_do_not_allocate() {
     let qdd = vec![0.1; 7];
     let act =
         ControlLaw::ComputedTorque(ComputedTorqueGains { kp: vec![100.0; 7], kv: vec![20.0; 7], q_weights: None });
-    let laws = [
-        AdaptationLaw::NoAdaptation,
-        AdaptationLaw::Euclidean,
-        AdaptationLaw::ConstPullback,
-        AdaptationLaw::Natural(NaturalStep::Euler),
-        AdaptationLaw::Natural(NaturalStep::ExactInverse),
-        AdaptationLaw::Natural(NaturalStep::Retraction),
-    ];
+    let laws = AdaptationLaw::ALL;
     for control in [ControlLaw::paper(), act] {
         for law in laws {
             let a = Adaptation::new(law, law.paper_inv_gamma(), &est, &links).unwrap();
