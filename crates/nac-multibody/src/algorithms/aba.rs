@@ -94,10 +94,9 @@ pub fn forward_dynamics_crba<'d>(
     for i in 0..n {
         data.qdd[i] = tau[i] - data.tau[i];
     }
-    super::crba::crba(model, data, q)?;
-    super::mass_solve::factor_mass_matrix(data)?;
     let mut rhs = std::mem::take(&mut data.qdd);
-    super::mass_solve::solve_factored(data, &mut rhs);
+    let solved = super::mass_solve::mass_matrix_solve(model, data, q, &mut rhs);
     data.qdd = rhs;
+    solved?;
     Ok(&data.qdd)
 }
