@@ -116,6 +116,9 @@ fn dynamics_algorithms_do_not_allocate() {
         gravity_torques(&model, &mut data, &q).unwrap();
         kinetic_energy(&model, &mut data, &q, &qd).unwrap();
         potential_energy(&model, &mut data, &q).unwrap();
+        let sign = SignFunction::Tanh { velocity_scale: 0.05 };
+        joint_regressor(&model, &mut data, &qd, &a, sign).unwrap();
+        friction_torques(&model, &qd, sign, &mut x).unwrap();
     });
     assert_eq!(n, 0, "{n} allocations");
 }

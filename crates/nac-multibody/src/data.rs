@@ -45,6 +45,7 @@ pub struct Data {
     pub(crate) mass: DMatrix<f64>,
     pub(crate) coriolis: DMatrix<f64>,
     pub(crate) regressor: DMatrix<f64>,
+    pub(crate) joint_regressor: DMatrix<f64>,
     pub(crate) jacobian: Matrix6xX<f64>,
     // Cholesky of the mass matrix (faer, in place).
     pub(crate) chol: DMatrix<f64>,
@@ -95,6 +96,7 @@ impl Data {
             mass: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
             regressor: DMatrix::zeros(n, 10 * n),
+            joint_regressor: DMatrix::zeros(n, 3 * n),
             jacobian: Matrix6xX::zeros(n),
             chol: DMatrix::zeros(n, n),
             chol_buf: MemBuffer::new(req),
@@ -129,6 +131,12 @@ impl Data {
     /// The `n x 10n` regressor of the last regressor call.
     pub fn regressor(&self) -> &DMatrix<f64> {
         &self.regressor
+    }
+
+    /// The `n x 3n` joint-parameter regressor of the last
+    /// [`crate::joint_regressor`] call.
+    pub fn joint_regressor(&self) -> &DMatrix<f64> {
+        &self.joint_regressor
     }
 
     /// The `6 x n` Jacobian of the last [`crate::frame_jacobian`] call.

@@ -109,6 +109,19 @@ pub enum ModelError {
         /// Which condition failed, with numbers.
         condition: String,
     },
+    /// A joint-level parameter (armature, viscous or Coulomb friction) is
+    /// negative or not finite.
+    #[error("{origin}: joint `{joint}` has {parameter} {value}; joint parameters must be finite and non-negative")]
+    InvalidJointParameter {
+        /// The file name, `<string>`, `<builder>` or the model's name.
+        origin: String,
+        /// The joint.
+        joint: String,
+        /// `armature`, `viscous` or `coulomb`.
+        parameter: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// A value in the model is not finite.
     #[error("{origin}: {what} of `{name}` is not finite")]
     NonFinite {
@@ -159,9 +172,17 @@ pub enum DynamicsError {
         /// The joint at which the factorisation failed.
         index: usize,
     },
+    /// A setting of an algorithm is out of its domain.
+    #[error("invalid {what}: {value} (must be finite and positive)")]
+    InvalidSetting {
+        /// Which setting.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// The articulated inertia of a joint is not positive.
     #[error(
-        "the articulated inertia of joint {index} ({value:e}) is not positive; the parameters are probably not physically consistent"
+        "the articulated inertia of joint {index} ({value:e}, armature included) is not positive; the parameters are probably not physically consistent"
     )]
     SingularArticulatedInertia {
         /// The joint.

@@ -31,6 +31,57 @@ impl JointLimits {
         JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY };
 }
 
+/// The joint-level parameters of one joint, beyond the rigid bodies:
+/// `psi_j = [Ia_j, Fv_j, Fc_j]` (in this order wherever they appear in a
+/// parameter vector, after the `10 n` link parameters).
+///
+/// - `armature` `Ia` (kg m^2 or kg): the rotor inertia reflected through the
+///   transmission, `Ia = J_rotor N^2`. It adds `Ia qdd_j` to the joint torque,
+///   `diag(Ia)` to the mass matrix, and is part of every rigid-body algorithm
+///   (as in Pinocchio 3 and later).
+/// - `viscous` `Fv` (N m s/rad or N s/m) and `coulomb` `Fc` (N m or N): the
+///   friction torque `tau_f = Fv qd + Fc s(qd)`, with `s` a sign function
+///   ([`crate::SignFunction`]). Friction is *not* part of RNEA, CRBA or ABA:
+///   it is a separate term that plants and controllers add
+///   ([`crate::friction_torques`]).
+///
+/// All three are non-negative; a model refuses negative or non-finite values
+/// ([`crate::Model::set_joint_params`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointParams {
+    /// Reflected rotor inertia `Ia >= 0`.
+    pub armature: f64,
+    /// Viscous friction coefficient `Fv >= 0`.
+    pub viscous: f64,
+    /// Coulomb friction level `Fc >= 0`.
+    pub coulomb: f64,
+}
+
+impl JointParams {
+    /// No armature, no friction (the rigid-body model of the paper).
+    pub const ZERO: JointParams = JointParams { armature: 0.0, viscous: 0.0, coulomb: 0.0 };
+
+    /// Names of the three parameters, in vector order.
+    pub const NAMES: [&'static str; 3] = ["armature", "viscous", "coulomb"];
+
+    /// `[Ia, Fv, Fc]`.
+    #[inline]
+    pub fn to_array(&self) -> [f64; 3] {
+        [self.armature, self.viscous, self.coulomb]
+    }
+
+    /// From `[Ia, Fv, Fc]` (not checked; see [`JointParams::first_invalid`]).
+    #[inline]
+    pub fn from_array(psi: [f64; 3]) -> Self {
+        Self { armature: psi[0], viscous: psi[1], coulomb: psi[2] }
+    }
+
+    /// The first parameter that is negative or not finite, with its name.
+    pub fn first_invalid(&self) -> Option<(&'static str, f64)> {
+        Self::NAMES.into_iter().zip(self.to_array()).find(|(_, x)| !(x.is_finite() && *x >= 0.0))
+    }
+}
+
 /// Which coordinate axis a joint axis is, if any: lets the joint transform
 /// skip the general Rodrigues formula.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,7 +2,7 @@
 //! fixed frames, gravity and inertial parameters.
 
 use crate::error::ModelError;
-use crate::joint::{Joint, JointKind, JointLimits};
+use crate::joint::{Joint, JointKind, JointLimits, JointParams};
 use nac_spatial::{Inertia, Motion, Se3, Vec3, Vec10};
 use nac_spd::{consistency, transform_params, triangle_inequalities};
 
@@ -49,6 +49,7 @@ pub struct Model {
     motion_subspaces: Vec<Motion>,
     params: Vec<Vec10>,
     inertias: Vec<Inertia>,
+    joint_params: Vec<JointParams>,
     frames: Vec<Frame>,
     gravity: Vec3,
 }
@@ -216,6 +217,61 @@ impl Model {
         Ok(())
     }
 
+    /// The joint-level parameters (armature, viscous and Coulomb friction)
+    /// of joint `j`.
+    #[inline]
+    pub fn joint_params(&self, j: usize) -> &JointParams {
+        &self.joint_params[j]
+    }
+
+    /// The armature (reflected rotor inertia) `Ia_j` of joint `j`.
+    #[inline]
+    pub fn armature(&self, j: usize) -> f64 {
+        self.joint_params[j].armature
+    }
+
+    /// Whether any joint has a non-zero armature.
+    pub fn has_armature(&self) -> bool {
+        self.joint_params.iter().any(|p| p.armature != 0.0)
+    }
+
+    /// Whether any joint has non-zero friction.
+    pub fn has_friction(&self) -> bool {
+        self.joint_params.iter().any(|p| p.viscous != 0.0 || p.coulomb != 0.0)
+    }
+
+    /// Sets the joint-level parameters of joint `j`.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidJointParameter`] (naming the joint) if a value is
+    /// negative or not finite; [`ModelError::Lookup`] if `j` is out of range.
+    pub fn set_joint_params(&mut self, j: usize, params: JointParams) -> Result<(), ModelError> {
+        let Some(joint) = self.joints.get(j) else {
+            return Err(ModelError::Lookup { what: format!("joint index {j} (the model has {})", self.nv()) });
+        };
+        if let Some((parameter, value)) = params.first_invalid() {
+            return Err(ModelError::InvalidJointParameter {
+                origin: self.name.clone(),
+                joint: joint.name.clone(),
+                parameter,
+                value,
+            });
+        }
+        self.joint_params[j] = params;
+        Ok(())
+    }
+
+    /// The index of the joint with this name.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// All joint-level parameters `Psi = [psi_0; ...; psi_(n-1)]`,
+    /// `psi_j = [Ia_j, Fv_j, Fc_j]`, length `3 n`.
+    pub fn joint_param_vector(&self) -> Vec<f64> {
+        self.joint_params.iter().flat_map(|p| p.to_array()).collect()
+    }
+
     /// Adds the parameters `phi_frame` of a rigid body, given in frame
     /// `frame`'s coordinates, to the body that frame is fixed to (for a
     /// payload: `T P T^T` into the body frame, then summed). Returns the
@@ -258,6 +314,7 @@ impl ModelBuilder {
                 motion_subspaces: Vec::new(),
                 params: Vec::new(),
                 inertias: Vec::new(),
+                joint_params: Vec::new(),
                 frames: Vec::new(),
                 gravity: Vec3::new(0.0, 0.0, -STANDARD_GRAVITY),
             },
@@ -339,7 +396,25 @@ impl ModelBuilder {
         m.ancestor_start.push(m.ancestors.len());
         m.params.push(phi);
         m.inertias.push(Inertia::from_phi(&phi));
+        m.joint_params.push(JointParams::ZERO);
         Ok(m.nv() - 1)
+    }
+
+    /// Sets the joint-level parameters (armature, friction) of the joint of
+    /// body `index`.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidJointParameter`] naming the joint (and the
+    /// builder's origin, e.g. the URDF file) for a negative or non-finite
+    /// value; [`ModelError::Lookup`] for an unknown index.
+    pub fn set_joint_params(&mut self, index: usize, params: JointParams) -> Result<(), ModelError> {
+        let origin = self.origin.clone();
+        self.model.set_joint_params(index, params).map_err(|e| match e {
+            ModelError::InvalidJointParameter { joint, parameter, value, .. } => {
+                ModelError::InvalidJointParameter { origin, joint, parameter, value }
+            }
+            other => other,
+        })
     }
 
     /// Adds a frame fixed to `body` (or to the base) at `placement`.

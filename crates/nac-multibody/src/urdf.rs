@@ -12,9 +12,12 @@
 //! - Links attached by `fixed` joints are merged into their parent body, their
 //!   inertias added with `T P T^T`, and kept as named [`crate::Frame`]s.
 //! - Trees with branches load; every link must be reachable from one root.
+//! - A joint's `<dynamics damping friction>` becomes its viscous (`Fv`) and
+//!   Coulomb (`Fc`) friction ([`crate::JointParams`]); negative values are
+//!   refused naming the joint. URDF has no armature field.
 
 use crate::error::ModelError;
-use crate::joint::{JointKind, JointLimits};
+use crate::joint::{JointKind, JointLimits, JointParams};
 use crate::model::{Model, ModelBuilder};
 use nac_spatial::{Se3, Vec3, Vec10};
 use nac_spd::transform_params;
@@ -206,6 +209,13 @@ fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, Model
                 let axis = vec3(&j.axis.xyz);
                 let index =
                     builder.add_body(link.name.clone(), body, j.name.clone(), kind, axis, placement, limits, phi)?;
+                if let Some(d) = &j.dynamics {
+                    // URDF has no armature field; it comes from code or experiment files.
+                    builder.set_joint_params(
+                        index,
+                        JointParams { armature: 0.0, viscous: d.damping, coulomb: d.friction },
+                    )?;
+                }
                 anchor[c] = Some((Some(index), Se3::identity()));
             }
         }

@@ -63,3 +63,33 @@ fn planar_arm_at_rest_hangs_with_closed_form_torque() {
     let tau = gravity_torques(&model, &mut data, &up).unwrap();
     assert!(tau[0].abs() < 1e-12 && tau[1].abs() < 1e-12);
 }
+
+#[test]
+fn planar_arm_with_armature_matches_closed_form() {
+    // Rotors with reflected inertias Ia = (0.3, 0.2): M = M_rigid + diag(Ia),
+    // C and g unchanged, and ABA solves the closed-form equations of motion.
+    let mut model = Model::from_urdf_file(asset("planar2.urdf")).unwrap();
+    let ia = [0.3, 0.2];
+    for (j, a) in ia.iter().enumerate() {
+        model.set_joint_params(j, JointParams { armature: *a, viscous: 0.0, coulomb: 0.0 }).unwrap();
+    }
+    let mut data = Data::new(&model);
+    let mut r = rng(3);
+    for _ in 0..100 {
+        let q = uniform_vec(&mut r, 2, 3.1);
+        let qd = uniform_vec(&mut r, 2, 3.0);
+        let tau = uniform_vec(&mut r, 2, 5.0);
+        let (mut m, c, g) = closed_form(&q, &qd);
+        m[(0, 0)] += ia[0];
+        m[(1, 1)] += ia[1];
+        let m_ours = crba(&model, &mut data, &q).unwrap().clone();
+        assert!((&m_ours - &m).abs().max() < 1e-12, "M: {m_ours} vs {m}");
+        let rhs = DVector::from_vec(tau.clone()) - &c * DVector::from_vec(qd.clone()) - &g;
+        let qdd = m.clone().lu().solve(&rhs).unwrap();
+        let qdd_ours = aba(&model, &mut data, &q, &qd, &tau).unwrap().to_vec();
+        assert!(max_diff(&qdd_ours, qdd.as_slice()) < 1e-11, "qdd: {qdd_ours:?} vs {qdd}");
+        let ke = kinetic_energy(&model, &mut data, &q, &qd).unwrap();
+        let qdv = DVector::from_vec(qd.clone());
+        assert!((ke - 0.5 * qdv.dot(&(&m * &qdv))).abs() < 1e-12);
+    }
+}

@@ -1,6 +1,7 @@
 //! The identities of rigid-body dynamics, on seeded random states and random
 //! consistent parameters, for the WAM, a branched tree with prismatic joints,
-//! and the planar arm.
+//! and the planar arm; every identity also with non-zero joint armature (and
+//! friction, which the rigid-body algorithms must ignore).
 
 mod common;
 
@@ -10,14 +11,23 @@ use nalgebra::{DMatrix, DVector};
 
 const TRIALS: usize = 40;
 
-/// Runs `f(model, data, state)` on every test model with random parameters
-/// and random states.
+/// Runs `f(model, data, state)` on every test model with random states: in
+/// turn with its own parameters, random link parameters, random link and
+/// joint parameters (armature and friction), and its own link parameters with
+/// random joint parameters.
 fn check(mut f: impl FnMut(&str, &Model, &mut Data, &[Vec<f64>; 4])) {
-    for (name, mut model) in test_models() {
+    for (name, original) in test_models() {
         let mut r = rng(0xD1CE);
+        let mut model = original.clone();
         for trial in 0..TRIALS {
-            if trial % 2 == 1 {
-                randomize_params(&mut model, &mut r);
+            match trial % 4 {
+                0 => model = original.clone(),
+                1 => randomize_params(&mut model, &mut r),
+                2 => randomize_joint_params(&mut model, &mut r),
+                _ => {
+                    model = original.clone();
+                    randomize_joint_params(&mut model, &mut r);
+                }
             }
             let n = model.nv();
             let state = [
@@ -36,6 +46,12 @@ fn phi(model: &Model) -> DVector<f64> {
     DVector::from_vec(model.params())
 }
 
+/// `diag(Ia) x`: the armature part of `M(q) x`, which the link regressor
+/// does not cover.
+fn armature_times(model: &Model, x: &[f64]) -> DVector<f64> {
+    DVector::from_fn(model.nv(), |j, _| model.armature(j) * x[j])
+}
+
 /// Tolerance scaled by the size of the compared values.
 fn tol(scale: f64) -> f64 {
     1e-10 * (1.0 + scale)
@@ -43,11 +59,71 @@ fn tol(scale: f64) -> f64 {
 
 #[test]
 fn slotine_li_regressor_times_phi_is_slotine_li_dynamics() {
-    check(|name, model, data, [q, qd, v, a]| {
-        let y = slotine_li_regressor(model, data, q, qd, v, a).unwrap().clone();
-        let tau = slotine_li(model, data, q, qd, v, a).unwrap().to_vec();
-        let yphi = &y * phi(model);
-        assert!(max_diff(yphi.as_slice(), &tau) < tol(max_abs(&tau)), "{name}: {yphi} vs {tau:?}");
+    // [Y  Y_J] [Phi; Psi] = M a + C v + g + Fv qd + Fc s(qd), M including diag(Ia).
+    for sign in [SignFunction::Discontinuous, SignFunction::Tanh { velocity_scale: 0.3 }] {
+        check(|name, model, data, [q, qd, v, a]| {
+            let y = slotine_li_regressor(model, data, q, qd, v, a).unwrap().clone();
+            let yj = joint_regressor(model, data, qd, a, sign).unwrap().clone();
+            let mut tau = slotine_li(model, data, q, qd, v, a).unwrap().to_vec();
+            let mut tau_f = vec![0.0; model.nv()];
+            friction_torques(model, qd, sign, &mut tau_f).unwrap();
+            for (t, f) in tau.iter_mut().zip(&tau_f) {
+                *t += f;
+            }
+            let ypsi = &y * phi(model) + &yj * DVector::from_vec(model.joint_param_vector());
+            assert!(max_diff(ypsi.as_slice(), &tau) < tol(max_abs(&tau)), "{name}: {ypsi} vs {tau:?}");
+        });
+    }
+}
+
+#[test]
+fn joint_regressor_and_friction_follow_their_formulas() {
+    check(|name, model, data, [_, qd, _, a]| {
+        let n = model.nv();
+        let sign = SignFunction::Tanh { velocity_scale: 0.5 };
+        let yj = joint_regressor(model, data, qd, a, sign).unwrap().clone();
+        let mut tau_f = vec![0.0; n];
+        friction_torques(model, qd, SignFunction::Discontinuous, &mut tau_f).unwrap();
+        for j in 0..n {
+            for c in 0..3 * n {
+                let expected = match c.checked_sub(3 * j) {
+                    Some(0) => a[j],
+                    Some(1) => qd[j],
+                    Some(2) => (qd[j] / 0.5).tanh(),
+                    _ => 0.0,
+                };
+                assert_eq!(yj[(j, c)], expected, "{name}: row {j} column {c}");
+            }
+            let p = model.joint_params(j);
+            let want = p.viscous * qd[j] + p.coulomb * qd[j].signum();
+            assert!((tau_f[j] - want).abs() <= 1e-14 * (1.0 + want.abs()), "{name}: joint {j}");
+        }
+    });
+}
+
+#[test]
+fn armature_adds_a_diagonal_to_the_mass_matrix_and_nothing_else() {
+    // M(q; Ia) = M(q; 0) + diag(Ia), RNEA(q, qd, qdd; Ia) = RNEA(...; 0) + Ia qdd,
+    // and the Coriolis matrix does not change.
+    check(|name, model, data, [q, qd, qdd, _]| {
+        let mut bare = model.clone();
+        clear_joint_params(&mut bare);
+        let mut bd = Data::new(&bare);
+        let m = crba(model, data, q).unwrap().clone();
+        let m0 = crba(&bare, &mut bd, q).unwrap().clone();
+        let tau = rnea(model, data, q, qd, qdd).unwrap().to_vec();
+        let tau0 = rnea(&bare, &mut bd, q, qd, qdd).unwrap().to_vec();
+        let c = coriolis_matrix(model, data, q, qd).unwrap().clone();
+        let c0 = coriolis_matrix(&bare, &mut bd, q, qd).unwrap().clone();
+        for j in 0..model.nv() {
+            let ia = model.armature(j);
+            for k in 0..model.nv() {
+                let want = m0[(j, k)] + if j == k { ia } else { 0.0 };
+                assert!((m[(j, k)] - want).abs() < tol(want.abs()), "{name}: M[{j},{k}]");
+            }
+            assert!((tau[j] - tau0[j] - ia * qdd[j]).abs() < tol(tau[j].abs()), "{name}: tau[{j}]");
+        }
+        assert_eq!(c, c0, "{name}: the Coriolis matrix ignores armature");
     });
 }
 
@@ -56,7 +132,7 @@ fn ordinary_regressor_times_phi_is_rnea() {
     check(|name, model, data, [q, qd, qdd, _]| {
         let y = regressor(model, data, q, qd, qdd).unwrap().clone();
         let tau = rnea(model, data, q, qd, qdd).unwrap().to_vec();
-        let yphi = &y * phi(model);
+        let yphi = &y * phi(model) + armature_times(model, qdd);
         assert!(max_diff(yphi.as_slice(), &tau) < tol(max_abs(&tau)), "{name}");
         // And Slotine-Li with v = qd, a = qdd is RNEA.
         let sl = slotine_li(model, data, q, qd, qd, qdd).unwrap().to_vec();
@@ -172,7 +248,7 @@ fn adjoint_pass_is_regressor_transpose_times_r() {
         let n = model.nv();
         let r: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7 + q[0]).sin()).collect();
         let y = slotine_li_regressor(model, data, q, qd, v, a).unwrap().clone();
-        let tau_y = (&y * phi(model)).as_slice().to_vec();
+        let tau_y = (&y * phi(model) + armature_times(model, a)).as_slice().to_vec();
         let mut b = vec![0.0; 10 * n];
         let tau = slotine_li_with_adjoint(model, data, q, qd, v, a, &r, &mut b).unwrap().to_vec();
         let expected = y.transpose() * DVector::from_column_slice(&r);
@@ -226,8 +302,14 @@ fn frame_jacobian_matches_finite_differences_of_the_pose() {
 
 #[test]
 fn energy_is_conserved_in_free_motion() {
-    // No gravity, no torque: integrate ABA with RK4 and watch the kinetic energy.
-    for (name, mut model) in test_models() {
+    // No gravity, no torque: integrate ABA with RK4 and watch the kinetic
+    // energy, without and with armature (friction is not part of ABA).
+    let mut r = rng(5);
+    let with_armature = test_models().into_iter().map(|(name, mut m)| {
+        randomize_joint_params(&mut m, &mut r);
+        (name, m)
+    });
+    for (name, mut model) in test_models().into_iter().chain(with_armature.collect::<Vec<_>>()) {
         model.set_gravity(nac_spatial::Vec3::zeros());
         let n = model.nv();
         let mut r = rng(99);

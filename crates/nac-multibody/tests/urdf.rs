@@ -341,3 +341,56 @@ fn built_in_code_equals_loaded_from_file() {
     let t2 = rnea(&loaded, &mut d2, &[0.3], &[0.2], &[0.1]).unwrap().to_vec();
     assert!(max_diff(&t1, &t2) < 1e-15);
 }
+
+#[test]
+fn joint_dynamics_become_friction_parameters() {
+    let text = robot(&format!(
+        "{}{}{}{}{}",
+        link("base"),
+        link("a"),
+        link("b"),
+        joint("j1", "revolute", "base", "a")
+            .replace("</joint>", "<dynamics damping=\"0.7\" friction=\"1.25\"/></joint>"),
+        joint("j2", "revolute", "a", "b")
+    ));
+    let model = Model::from_urdf_str(&text, &UrdfOptions::default()).unwrap();
+    assert_eq!(*model.joint_params(0), JointParams { armature: 0.0, viscous: 0.7, coulomb: 1.25 });
+    assert_eq!(*model.joint_params(1), JointParams::ZERO);
+    assert!(model.has_friction() && !model.has_armature());
+    assert_eq!(model.joint_param_vector(), vec![0.0, 0.7, 1.25, 0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn negative_joint_dynamics_are_named() {
+    for (attrs, what) in [("damping=\"-0.1\"", "viscous -0.1"), ("friction=\"-2\"", "coulomb -2")] {
+        let text = robot(&format!(
+            "{}{}{}",
+            link("base"),
+            link("a"),
+            joint("elbow", "revolute", "base", "a").replace("</joint>", &format!("<dynamics {attrs}/></joint>"))
+        ));
+        let err = load(&text);
+        assert!(matches!(err, ModelError::InvalidJointParameter { .. }), "{err:?}");
+        let msg = err.to_string();
+        assert!(msg.contains("`elbow`") && msg.contains(what) && msg.contains("<string>"), "{msg}");
+    }
+}
+
+#[test]
+fn joint_parameters_set_in_code_are_checked() {
+    let mut model = wam();
+    let good = JointParams { armature: 0.2, viscous: 0.0, coulomb: 0.5 };
+    model.set_joint_params(3, good).unwrap();
+    assert_eq!(model.armature(3), 0.2);
+    for bad in [
+        JointParams { armature: -1e-9, ..good },
+        JointParams { viscous: f64::NAN, ..good },
+        JointParams { coulomb: f64::INFINITY, ..good },
+    ] {
+        let err = model.set_joint_params(2, bad).unwrap_err();
+        assert!(matches!(err, ModelError::InvalidJointParameter { .. }), "{err:?}");
+        assert!(err.to_string().contains(&format!("`{}`", model.joint(2).name)), "{err}");
+    }
+    assert_eq!(*model.joint_params(2), JointParams::ZERO, "a refused value leaves the joint unchanged");
+    assert!(model.set_joint_params(7, good).is_err());
+}

@@ -6,12 +6,15 @@ use crate::{Data, Model};
 use nac_spatial::ArticulatedInertia;
 
 /// Forward dynamics `qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))` by the
-/// articulated-body algorithm (RBDA table 7.1). O(n).
+/// articulated-body algorithm (RBDA table 7.1). O(n). With armature the joint
+/// inertia is `D_i = S_i^T I^A_i S_i + Ia_i`, and `D_i` is what the
+/// articulated inertia passed to the parent is reduced by, so ABA inverts
+/// RNEA and agrees with CRBA's `M + diag(Ia)`.
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length;
 /// [`DynamicsError::SingularArticulatedInertia`] if a joint's articulated
-/// inertia `S^T I^A S` is not positive (inconsistent parameters).
+/// inertia `S^T I^A S + Ia` is not positive (inconsistent parameters).
 pub fn aba<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -40,7 +43,8 @@ pub fn aba<'d>(
     for i in (0..n).rev() {
         let s = model.motion_subspace(i);
         let u = data.ia[i].apply(s);
-        let d = s.dot(&u);
+        // D_i = S^T I^A S + Ia_i: the armature is felt by the joint alone.
+        let d = s.dot(&u) + model.armature(i);
         if d.is_nan() || d <= 0.0 {
             return Err(DynamicsError::SingularArticulatedInertia { index: i, value: d });
         }

@@ -15,7 +15,7 @@ use nalgebra::DMatrix;
 /// with the joint screws `S^w_j` in base coordinates
 /// `M_ji = M_ij = S^w_j . (I^c_i S^w_i)` for every `j` supporting `i`: one
 /// 6-vector dot product per entry instead of moving a force inwards joint by
-/// joint.
+/// joint. The joints' armatures are added on the diagonal, `M + diag(Ia)`.
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
@@ -38,7 +38,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     m.fill(0.0);
     for i in 0..n {
         let f = data.ic[i].apply(&data.s_world[i]);
-        m[i * n + i] = data.s_world[i].dot(&f);
+        m[i * n + i] = data.s_world[i].dot(&f) + model.armature(i);
         for &j in model.ancestors(i) {
             let mji = data.s_world[j].dot(&f);
             m[i * n + j] = mji;

@@ -4,7 +4,8 @@ use super::update_placements;
 use crate::error::{DynamicsError, check_len, check_lens};
 use crate::{Data, Model};
 
-/// Kinetic energy `1/2 qd^T M(q) qd = sum_i 1/2 v_i . (I_i v_i)`. O(n).
+/// Kinetic energy `1/2 qd^T M(q) qd = sum_i 1/2 (v_i . (I_i v_i) + Ia_i qd_i^2)`
+/// (the bodies and the rotors). O(n).
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
@@ -20,7 +21,8 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> 
             None => vj,
         };
         data.v[i] = v;
-        e += model.inertia(i).kinetic_energy(&v);
+        let ia = model.armature(i);
+        e += model.inertia(i).kinetic_energy(&v) + 0.5 * ia * qd[i] * qd[i];
     }
     Ok(e)
 }

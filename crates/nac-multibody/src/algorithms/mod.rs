@@ -5,6 +5,7 @@ pub(crate) mod aba;
 pub(crate) mod coriolis;
 pub(crate) mod crba;
 pub(crate) mod energy;
+pub(crate) mod friction;
 pub(crate) mod kinematics;
 pub(crate) mod mass_solve;
 pub(crate) mod regressor;

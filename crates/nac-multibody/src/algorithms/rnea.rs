@@ -10,7 +10,8 @@ use crate::{Data, Model};
 /// Outward pass: `v_i = X_i^-1 v_p + S_i qd_i`,
 /// `a_i = X_i^-1 a_p + S_i qdd_i + v_i x S_i qd_i`,
 /// `f_i = I_i a_i + v_i x* I_i v_i`, with `a_0 = -g`; inward pass:
-/// `tau_i = S_i . f_i`, `f_p += X_i^* f_i`.
+/// `tau_i = S_i . f_i + Ia_i qdd_i`, `f_p += X_i^* f_i`, with `Ia_i` the
+/// joint's armature ([`crate::JointParams`]).
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
@@ -42,7 +43,8 @@ pub fn rnea<'d>(
     }
     for i in (0..n).rev() {
         let f = data.f[i];
-        data.tau[i] = model.motion_subspace(i).dot(&f);
+        // The joint's own reflected rotor inertia (armature) adds Ia qdd_i.
+        data.tau[i] = model.motion_subspace(i).dot(&f) + model.armature(i) * qdd[i];
         if let Some(p) = model.parent(i) {
             let fp = data.x_parent[i].act_force(&f);
             data.f[p] += fp;

@@ -37,7 +37,8 @@ pub(crate) fn outward_pass(model: &Model, data: &mut Data, qd: &[f64], v: &[f64]
 /// `Mdot - 2C` is skew-symmetric. O(n).
 ///
 /// Body forces are `f_i = I_i alpha_i + B(I_i, v_i) w_i`, transmitted inwards
-/// as in RNEA. With `v = qd` and `a = qdd` this is [`crate::rnea`].
+/// as in RNEA; each joint adds its armature term `Ia_i a_i` (`diag(Ia)` is
+/// part of `M`). With `v = qd` and `a = qdd` this is [`crate::rnea`].
 ///
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
@@ -53,12 +54,12 @@ pub fn slotine_li<'d>(
     check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a)])?;
     update_placements(model, data, q);
     outward_pass(model, data, qd, v, a);
-    inward_pass(model, data);
+    inward_pass(model, data, a);
     Ok(&data.tau)
 }
 
 #[inline]
-fn inward_pass(model: &Model, data: &mut Data) {
+fn inward_pass(model: &Model, data: &mut Data, a: &[f64]) {
     let n = model.nv();
     for i in 0..n {
         let inertia = model.inertia(i);
@@ -66,7 +67,8 @@ fn inward_pass(model: &Model, data: &mut Data) {
     }
     for i in (0..n).rev() {
         let f = data.f[i];
-        data.tau[i] = model.motion_subspace(i).dot(&f);
+        // Armature: diag(Ia) is part of M(q), so it multiplies a.
+        data.tau[i] = model.motion_subspace(i).dot(&f) + model.armature(i) * a[i];
         if let Some(p) = model.parent(i) {
             let fp = data.x_parent[i].act_force(&f);
             data.f[p] += fp;

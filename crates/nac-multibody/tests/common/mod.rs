@@ -2,7 +2,7 @@
 //! and random physically consistent parameters.
 #![allow(dead_code, unreachable_pub)]
 
-use nac_multibody::{Data, JointKind, JointLimits, Model, ModelBuilder};
+use nac_multibody::{Data, JointKind, JointLimits, JointParams, Model, ModelBuilder};
 use nac_spatial::{Inertia, Mat3, Se3, Vec3, Vec10, exp_so3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -37,6 +37,26 @@ pub fn random_body(rng: &mut ChaCha8Rng) -> Vec10 {
     let sigma = r * Mat3::from_diagonal(&Vec3::new(s[0] * s[0], s[1] * s[1], s[2] * s[2])) * r.transpose() * m;
     let ic = Mat3::identity() * sigma.trace() - sigma;
     Inertia::from_mass_com_inertia(m, c, (ic + ic.transpose()) * 0.5).to_phi()
+}
+
+/// Random joint-level parameters: armature 0.01..0.5, viscous 0..2,
+/// Coulomb 0..3 on every joint.
+pub fn randomize_joint_params(model: &mut Model, rng: &mut ChaCha8Rng) {
+    for j in 0..model.nv() {
+        let p = JointParams {
+            armature: rng.random_range(0.01..0.5),
+            viscous: rng.random_range(0.0..2.0),
+            coulomb: rng.random_range(0.0..3.0),
+        };
+        model.set_joint_params(j, p).unwrap();
+    }
+}
+
+/// Sets every joint's armature and friction to zero.
+pub fn clear_joint_params(model: &mut Model) {
+    for j in 0..model.nv() {
+        model.set_joint_params(j, JointParams::ZERO).unwrap();
+    }
 }
 
 /// Replaces every body's parameters by random consistent ones.

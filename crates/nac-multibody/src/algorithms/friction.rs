@@ -1,0 +1,138 @@
+//! Joint friction and the regressor of the joint-level parameters.
+//!
+//! Friction is a separate term of the joint torques, never folded into the
+//! rigid-body algorithms:
+//!
+//! $$ \tau_{f,j} = F_{v,j}\,\dot q_j + F_{c,j}\, s(\dot q_j), $$
+//!
+//! with `s` a sign function ([`SignFunction`]). With the armature (which *is*
+//! part of RNEA, CRBA and ABA) the joint-level parameters
+//! `psi_j = [Ia_j, Fv_j, Fc_j]` enter the Slotine-Li torque linearly, through
+//! the row `[a_j, qd_j, s(qd_j)]` of joint `j`:
+//!
+//! $$ \begin{bmatrix} Y(q,\dot q,a,v) & Y_J(\dot q, a) \end{bmatrix}
+//!    \begin{bmatrix} \Phi \\ \Psi \end{bmatrix}
+//!    = M(q)a + C(q,\dot q)v + g(q) + \tau_f(\dot q), $$
+//!
+//! where `M` includes `diag(Ia)` and `Y` is [`crate::slotine_li_regressor`].
+
+use crate::error::{DynamicsError, check_lens};
+use crate::{Data, Model};
+use nalgebra::DMatrix;
+
+/// The sign function of the Coulomb friction term `Fc s(qd)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SignFunction {
+    /// `sgn(qd)`, with `sgn(0) = 0`: the ideal Coulomb law. Discontinuous at
+    /// rest, so a controller using it on a measured (noisy) velocity chatters.
+    Discontinuous,
+    /// `tanh(qd / velocity_scale)`: a smooth sign that is within 1 % of
+    /// `sgn` for `|qd| > 2.65 velocity_scale`, and linear (a viscous term of
+    /// slope `Fc / velocity_scale`) below about `velocity_scale / 2`.
+    Tanh {
+        /// The velocity at which the smooth sign reaches `tanh(1) = 0.76`
+        /// (rad/s or m/s); must be finite and positive.
+        velocity_scale: f64,
+    },
+}
+
+impl SignFunction {
+    /// `s(x)`.
+    #[inline]
+    pub fn eval(&self, x: f64) -> f64 {
+        match *self {
+            SignFunction::Discontinuous => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            SignFunction::Tanh { velocity_scale } => (x / velocity_scale).tanh(),
+        }
+    }
+
+    /// Checks the smoothing scale.
+    ///
+    /// # Errors
+    /// [`DynamicsError::InvalidSetting`] for a `Tanh` scale that is not
+    /// finite and positive.
+    pub fn validate(&self) -> Result<(), DynamicsError> {
+        match *self {
+            SignFunction::Tanh { velocity_scale } if !(velocity_scale.is_finite() && velocity_scale > 0.0) => {
+                Err(DynamicsError::InvalidSetting { what: "tanh sign velocity scale", value: velocity_scale })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The friction torques `tau_f,j = Fv_j qd_j + Fc_j s(qd_j)` of the model's
+/// joint parameters, written into `out`. O(n), no allocation.
+///
+/// # Errors
+/// [`DynamicsError::Dimension`] for wrong lengths,
+/// [`DynamicsError::InvalidSetting`] for a bad sign function.
+pub fn friction_torques(model: &Model, qd: &[f64], sign: SignFunction, out: &mut [f64]) -> Result<(), DynamicsError> {
+    check_lens(model.nv(), &[("qd", qd), ("out", out)])?;
+    sign.validate()?;
+    for (j, o) in out.iter_mut().enumerate() {
+        let p = model.joint_params(j);
+        *o = p.viscous * qd[j] + p.coulomb * sign.eval(qd[j]);
+    }
+    Ok(())
+}
+
+/// The `n x 3n` regressor `Y_J` of the joint-level parameters
+/// `Psi = [psi_0; ...; psi_(n-1)]`, `psi_j = [Ia_j, Fv_j, Fc_j]`: row `j`
+/// holds `[a_j, qd_j, s(qd_j)]` in columns `3j..3j+3` and zeros elsewhere, so
+/// that `Y_J Psi = diag(Ia) a + Fv qd + Fc s(qd)`. In the Slotine-Li form `a`
+/// is the reference acceleration; `qd` is the (measured) joint velocity. For
+/// the ordinary inverse-dynamics regressor pass `a = qdd`.
+///
+/// The armature columns are also the part of `M(q) a` that
+/// [`crate::slotine_li_regressor`] does not cover, so
+/// `[Y  Y_J] [Phi; Psi] = slotine_li(q, qd, v, a) + tau_f(qd)`.
+///
+/// # Errors
+/// [`DynamicsError::Dimension`] for wrong lengths,
+/// [`DynamicsError::InvalidSetting`] for a bad sign function.
+pub fn joint_regressor<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    qd: &[f64],
+    a: &[f64],
+    sign: SignFunction,
+) -> Result<&'d DMatrix<f64>, DynamicsError> {
+    let n = model.nv();
+    check_lens(n, &[("qd", qd), ("a", a)])?;
+    sign.validate()?;
+    let y = &mut data.joint_regressor;
+    y.fill(0.0);
+    for j in 0..n {
+        y[(j, 3 * j)] = a[j];
+        y[(j, 3 * j + 1)] = qd[j];
+        y[(j, 3 * j + 2)] = sign.eval(qd[j]);
+    }
+    Ok(&data.joint_regressor)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sign_functions() {
+        let s = SignFunction::Discontinuous;
+        assert_eq!((s.eval(-3.0), s.eval(0.0), s.eval(1e-300)), (-1.0, 0.0, 1.0));
+        let t = SignFunction::Tanh { velocity_scale: 0.1 };
+        assert!((t.eval(0.1) - 1f64.tanh()).abs() < 1e-15);
+        assert!((t.eval(-0.265) + 0.99).abs() < 1e-3);
+        assert_eq!(t.eval(0.0), 0.0);
+        assert!(SignFunction::Tanh { velocity_scale: 0.0 }.validate().is_err());
+        assert!(SignFunction::Tanh { velocity_scale: f64::NAN }.validate().is_err());
+        assert!(t.validate().is_ok());
+    }
+}
