@@ -150,6 +150,20 @@ impl Joint {
         &self.axis
     }
 
+    /// The coordinate axis (0, 1, 2) the joint axis lies along, if any, and
+    /// the axis's sign: what [`Joint::transform`] specialises on (the
+    /// batched kernels reproduce its arithmetic).
+    #[inline]
+    pub(crate) fn alignment(&self) -> (Option<usize>, f64) {
+        let k = match self.alignment {
+            Alignment::X => Some(0),
+            Alignment::Y => Some(1),
+            Alignment::Z => Some(2),
+            Alignment::General => None,
+        };
+        (k, self.sign)
+    }
+
     /// The motion subspace `S` in the child frame: `[axis; 0]` for a
     /// revolute joint, `[0; axis]` for a prismatic one.
     #[inline]

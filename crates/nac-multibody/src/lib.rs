@@ -37,6 +37,7 @@
 //! ```
 
 mod algorithms;
+pub mod batch;
 mod data;
 mod error;
 mod joint;

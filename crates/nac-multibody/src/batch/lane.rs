@@ -1,0 +1,311 @@
+//! `K` doubles side by side, one per trial, and the 3-vectors and 3x3
+//! matrices made of them, with the scalar code's order of operations.
+//!
+//! Every operation here is the element-wise image of one nalgebra
+//! operation on `f64`, performed in the order nalgebra performs it:
+//!
+//! - `M v` (and `A B`, column by column): `((m_i0 v_0 + m_i1 v_1) + m_i2 v_2)`
+//!   (nalgebra's `gemv` accumulates one column at a time);
+//! - `M^T v` (`tr_mul`) and dot products: `(a_0 b_0 + a_1 b_1) + a_2 b_2`;
+//! - cross products: `(a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x)`.
+//!
+//! IEEE-754 addition, subtraction, multiplication and division are correctly
+//! rounded, so a lane that performs the same operations on the same inputs
+//! in the same order gets the same bits as the scalar code, whatever the
+//! other lanes hold and however wide the machine's vectors are. Rust never
+//! contracts `a * b + c` into a fused multiply-add, so this holds with FMA
+//! units enabled too.
+
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+/// `K` doubles, lane `l` belonging to trial `l` of a batch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lane<const K: usize>(pub [f64; K]);
+
+impl<const K: usize> Default for Lane<K> {
+    fn default() -> Self {
+        Self::splat(0.0)
+    }
+}
+
+impl<const K: usize> Lane<K> {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub const fn splat(x: f64) -> Self {
+        Self([x; K])
+    }
+
+    /// Lane-wise map (for libm functions, which have no vector form with the
+    /// same bits).
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut out = self.0;
+        for x in &mut out {
+            *x = f(*x);
+        }
+        Self(out)
+    }
+}
+
+macro_rules! lane_binop {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const K: usize> $tr for Lane<K> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let mut out = self.0;
+                for l in 0..K {
+                    out[l] = self.0[l] $op o.0[l];
+                }
+                Self(out)
+            }
+        }
+    };
+}
+lane_binop!(Add, add, +);
+lane_binop!(Sub, sub, -);
+lane_binop!(Mul, mul, *);
+lane_binop!(Div, div, /);
+
+impl<const K: usize> Neg for Lane<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let mut out = self.0;
+        for x in &mut out {
+            *x = -*x;
+        }
+        Self(out)
+    }
+}
+
+impl<const K: usize> AddAssign for Lane<K> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
+
+/// A 3-vector of lanes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct V3<const K: usize> {
+    /// x component.
+    pub x: Lane<K>,
+    /// y component.
+    pub y: Lane<K>,
+    /// z component.
+    pub z: Lane<K>,
+}
+
+impl<const K: usize> V3<K> {
+    /// The same vector in every lane.
+    #[inline(always)]
+    pub fn splat(v: &nac_spatial::Vec3) -> Self {
+        Self { x: Lane::splat(v.x), y: Lane::splat(v.y), z: Lane::splat(v.z) }
+    }
+
+    /// Component `i`.
+    #[inline(always)]
+    pub fn at(&self, i: usize) -> Lane<K> {
+        [self.x, self.y, self.z][i]
+    }
+
+    /// Writes lane `l` as an nalgebra vector.
+    #[inline]
+    pub fn lane(&self, l: usize) -> nac_spatial::Vec3 {
+        nac_spatial::Vec3::new(self.x.0[l], self.y.0[l], self.z.0[l])
+    }
+
+    /// Sets lane `l`.
+    #[inline]
+    pub fn set_lane(&mut self, l: usize, v: &nac_spatial::Vec3) {
+        self.x.0[l] = v.x;
+        self.y.0[l] = v.y;
+        self.z.0[l] = v.z;
+    }
+
+    /// nalgebra's `Vector3::cross`.
+    #[inline(always)]
+    pub fn cross(&self, b: &Self) -> Self {
+        Self { x: self.y * b.z - self.z * b.y, y: self.z * b.x - self.x * b.z, z: self.x * b.y - self.y * b.x }
+    }
+
+    /// nalgebra's `Vector3::dot`: `(x x' + y y') + z z'`.
+    #[inline(always)]
+    pub fn dot(&self, b: &Self) -> Lane<K> {
+        self.x * b.x + self.y * b.y + self.z * b.z
+    }
+
+    /// `v * s`, component-wise.
+    #[inline(always)]
+    pub fn scale(&self, s: Lane<K>) -> Self {
+        Self { x: self.x * s, y: self.y * s, z: self.z * s }
+    }
+}
+
+impl<const K: usize> Add for V3<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
+    }
+}
+
+impl<const K: usize> Sub for V3<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+}
+
+impl<const K: usize> Neg for V3<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self { x: -self.x, y: -self.y, z: -self.z }
+    }
+}
+
+/// A 3x3 matrix of lanes, `m[r][c]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct M3<const K: usize> {
+    /// Entries, row-major.
+    pub m: [[Lane<K>; 3]; 3],
+}
+
+impl<const K: usize> M3<K> {
+    /// The same matrix in every lane.
+    #[inline]
+    pub fn splat(a: &nac_spatial::Mat3) -> Self {
+        let mut m = [[Lane::splat(0.0); 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                m[r][c] = Lane::splat(a[(r, c)]);
+            }
+        }
+        Self { m }
+    }
+
+    /// Lane `l` as an nalgebra matrix.
+    pub fn lane(&self, l: usize) -> nac_spatial::Mat3 {
+        nac_spatial::Mat3::from_fn(|r, c| self.m[r][c].0[l])
+    }
+
+    /// Sets lane `l`.
+    #[inline]
+    pub fn set_lane(&mut self, l: usize, a: &nac_spatial::Mat3) {
+        for r in 0..3 {
+            for c in 0..3 {
+                self.m[r][c].0[l] = a[(r, c)];
+            }
+        }
+    }
+
+    /// From rows.
+    #[inline(always)]
+    pub fn from_rows(rows: [[Lane<K>; 3]; 3]) -> Self {
+        Self { m: rows }
+    }
+
+    /// From columns.
+    #[inline(always)]
+    pub fn from_columns(c: [V3<K>; 3]) -> Self {
+        Self { m: [[c[0].x, c[1].x, c[2].x], [c[0].y, c[1].y, c[2].y], [c[0].z, c[1].z, c[2].z]] }
+    }
+
+    /// Column `c`.
+    #[inline(always)]
+    pub fn column(&self, c: usize) -> V3<K> {
+        V3 { x: self.m[0][c], y: self.m[1][c], z: self.m[2][c] }
+    }
+
+    /// Row `r`, as a vector.
+    #[inline(always)]
+    pub fn row(&self, r: usize) -> V3<K> {
+        V3 { x: self.m[r][0], y: self.m[r][1], z: self.m[r][2] }
+    }
+
+    /// The transpose.
+    #[inline(always)]
+    pub fn transpose(&self) -> Self {
+        let m = &self.m;
+        Self { m: [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]] }
+    }
+
+    /// `M v` as nalgebra's `gemv` computes it.
+    #[inline(always)]
+    pub fn mul_vec(&self, v: &V3<K>) -> V3<K> {
+        let m = &self.m;
+        V3 {
+            x: m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            y: m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            z: m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
+        }
+    }
+
+    /// `M^T v` as nalgebra's `tr_mul` computes it (a dot product per column).
+    #[inline(always)]
+    pub fn tr_mul_vec(&self, v: &V3<K>) -> V3<K> {
+        V3 { x: self.column(0).dot(v), y: self.column(1).dot(v), z: self.column(2).dot(v) }
+    }
+
+    /// `A B` as nalgebra's `gemm` computes it (one `gemv` per column of `B`).
+    #[inline(always)]
+    pub fn mul_mat(&self, b: &Self) -> Self {
+        Self::from_columns([self.mul_vec(&b.column(0)), self.mul_vec(&b.column(1)), self.mul_vec(&b.column(2))])
+    }
+
+    /// The outer product `u v^T` (`u_r v_c`).
+    #[inline(always)]
+    pub fn outer(u: &V3<K>, v: &V3<K>) -> Self {
+        let (u, v) = ([u.x, u.y, u.z], [v.x, v.y, v.z]);
+        let mut m = [[Lane::splat(0.0); 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                m[r][c] = u[r] * v[c];
+            }
+        }
+        Self { m }
+    }
+
+    /// `M * s`, entry-wise.
+    #[inline(always)]
+    pub fn scale(&self, s: Lane<K>) -> Self {
+        self.zip(self, |a, _| a * s)
+    }
+
+    #[inline(always)]
+    fn zip(&self, o: &Self, f: impl Fn(Lane<K>, Lane<K>) -> Lane<K>) -> Self {
+        let mut m = self.m;
+        for r in 0..3 {
+            for c in 0..3 {
+                m[r][c] = f(self.m[r][c], o.m[r][c]);
+            }
+        }
+        Self { m }
+    }
+}
+
+impl<const K: usize> Add for M3<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self.zip(&o, |a, b| a + b)
+    }
+}
+
+impl<const K: usize> Sub for M3<K> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self.zip(&o, |a, b| a - b)
+    }
+}
+
+impl<const K: usize> AddAssign for M3<K> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        *self = *self + o;
+    }
+}
