@@ -21,6 +21,8 @@
 //!   (eq. 13) and geodesic distance (eq. 14), the pullback metric `G(phi)`,
 //!   and the natural gradient `b -> f^-1(P f^*(b) P)`;
 //! - discrete steps of the natural adaptation law (eq. 27) in [`update`];
+//! - the same geometry on positive scalars (joint armature and friction,
+//!   1x1 positive-definite matrices) in [`scalar`];
 //! - the log-Cholesky chart of Rucker and Wensing (2022) in [`log_cholesky`].
 //!
 //! # Scaling of the metric
@@ -38,6 +40,7 @@ mod error;
 mod fmap;
 pub mod log_cholesky;
 mod metric;
+pub mod scalar;
 mod shapes;
 mod spd4;
 pub mod update;
