@@ -12,11 +12,35 @@
 //! `G(phi)^-1 b = f^-1(P f^*(b) P)` and the natural law's vector form is
 //! eq. 28 exactly. Each law takes one scalar gain `1/gamma`; the paper's
 //! values are [`AdaptationLaw::paper_inv_gamma`].
+//!
+//! # Joint parameters
+//! Every law can also adapt joint-level parameters (armature, viscous and
+//! Coulomb friction; [`Adaptation::with_joints`]). Each is a positive scalar,
+//! the 1x1 case of the geometry above (`nac_spd::scalar`): with `b_theta`
+//! its entry of the adaptation signal,
+//!
+//! | law | joint parameter `theta` | its part of `V_p` |
+//! |---|---|---|
+//! | Euclidean | `d theta/dt = -(1/gamma_J) b_theta` | `gamma_J/2 (theta_hat - theta)^2` |
+//! | Const. pullback | `d theta/dt = -(1/gamma_J) theta_hat(0)^2 b_theta` | `gamma_J/2 (theta_hat - theta)^2 / theta_hat(0)^2` |
+//! | Natural | `d theta/dt = -(1/gamma_J) theta_hat^2 b_theta` | `gamma_J (theta/theta_hat - log(theta/theta_hat) - 1)` |
+//!
+//! `1/gamma_J` is the links' gain unless a separate one is given: the
+//! natural and constant-pullback laws are invariant to the units of each
+//! parameter, so one gain can serve both; the Euclidean law is not.
+//!
+//! The adaptation signal then has length `13 n`: `b = [b_links; b_joints]`,
+//! the `10 n` link entries (body `i` at `10 i..10 i + 10`) followed by
+//! `psi_j = [Ia_j, Fv_j, Fc_j]` for every joint (joint `j` at
+//! `10 n + 3 j..10 n + 3 j + 3`), the layout of the parameter vector
+//! `[Phi; Psi]`; only the entries of adapted links and joint parameters are read.
 
 use crate::ControlError;
-use nac_multibody::Model;
+use nac_multibody::{JointParams, Model};
 use nac_spd::update::NaturalStep;
-use nac_spd::{Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia};
+use nac_spd::{
+    Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia, scalar,
+};
 
 /// Which adaptation law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -81,6 +105,41 @@ impl AdaptationLaw {
     }
 }
 
+/// Which of a joint's three parameters `[Ia, Fv, Fc]` are adapted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct JointParamSelection {
+    /// Adapt the armature `Ia`.
+    pub armature: bool,
+    /// Adapt the viscous friction `Fv`.
+    pub viscous: bool,
+    /// Adapt the Coulomb friction `Fc`.
+    pub coulomb: bool,
+}
+
+impl JointParamSelection {
+    /// All three.
+    pub const ALL: JointParamSelection = JointParamSelection { armature: true, viscous: true, coulomb: true };
+    /// Viscous and Coulomb friction only.
+    pub const FRICTION: JointParamSelection = JointParamSelection { armature: false, viscous: true, coulomb: true };
+
+    /// `[armature, viscous, coulomb]`.
+    pub fn mask(self) -> [bool; 3] {
+        [self.armature, self.viscous, self.coulomb]
+    }
+}
+
+/// The state of one adapted joint.
+#[derive(Clone, Debug)]
+struct JointState {
+    joint: usize,
+    name: String,
+    which: [bool; 3],
+    /// `[Ia_hat, Fv_hat, Fc_hat]`, unselected entries held.
+    theta: [f64; 3],
+    /// `theta_hat(0)^2`, the inverse metric of the constant pullback.
+    theta0_sq: [f64; 3],
+}
+
 /// The state of one adapted link.
 #[derive(Clone, Debug)]
 struct LinkState {
@@ -101,8 +160,13 @@ struct LinkState {
 pub struct Adaptation {
     law: AdaptationLaw,
     inv_gamma: f64,
+    joint_inv_gamma: f64,
     links: Vec<LinkState>,
     names: Vec<String>,
+    joints: Vec<JointState>,
+    /// The smallest adapted joint parameter seen so far (initial estimate
+    /// included), `INFINITY` when none is adapted.
+    min_joint_param: f64,
 }
 
 impl Adaptation {
@@ -147,7 +211,75 @@ impl Adaptation {
             states.push(LinkState { body, phi, p, p_inv, consistent: chol.is_some() });
             names.push(estimate.body_name(body).to_string());
         }
-        Ok(Self { law, inv_gamma, links: states, names })
+        Ok(Self {
+            law,
+            inv_gamma,
+            joint_inv_gamma: inv_gamma,
+            links: states,
+            names,
+            joints: Vec::new(),
+            min_joint_param: f64::INFINITY,
+        })
+    }
+
+    /// Also adapts the joint-level parameters `which` of the joints
+    /// `joints` of `estimate` (starting from its current joint parameters),
+    /// with gain `joint_inv_gamma`, or the links' gain if `None`.
+    ///
+    /// # Errors
+    /// [`ControlError::UnknownLink`] for a joint index out of range or
+    /// listed twice, [`ControlError::InvalidSetting`] for a bad gain, and
+    /// [`ControlError::NonPositiveJointEstimate`] when the natural or
+    /// constant-pullback law is given a selected joint parameter that is not
+    /// strictly positive (its log-det divergence and metric need `theta > 0`).
+    pub fn with_joints(
+        mut self,
+        joints: &[usize],
+        which: JointParamSelection,
+        estimate: &Model,
+        joint_inv_gamma: Option<f64>,
+    ) -> Result<Self, ControlError> {
+        let g = joint_inv_gamma.unwrap_or(self.inv_gamma);
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(ControlError::InvalidSetting {
+                what: "joint-parameter gain 1/gamma_J",
+                value: g,
+                why: "must be finite and non-negative",
+            });
+        }
+        self.joint_inv_gamma = g;
+        let needs_positive = matches!(self.law, AdaptationLaw::ConstPullback | AdaptationLaw::Natural(_));
+        for &joint in joints {
+            if joint >= estimate.nv() {
+                return Err(ControlError::UnknownLink(format!("joint index {joint}")));
+            }
+            if self.joints.iter().any(|s| s.joint == joint) {
+                return Err(ControlError::UnknownLink(format!("joint index {joint} listed twice")));
+            }
+            let theta = estimate.joint_params(joint).to_array();
+            let mask = which.mask();
+            for k in 0..3 {
+                if mask[k] && needs_positive && !(theta[k].is_finite() && theta[k] > 0.0) {
+                    return Err(ControlError::NonPositiveJointEstimate {
+                        joint: estimate.joint(joint).name.clone(),
+                        parameter: JointParams::NAMES[k],
+                        value: theta[k],
+                        law: self.law.name(),
+                    });
+                }
+                if mask[k] {
+                    self.min_joint_param = self.min_joint_param.min(theta[k]);
+                }
+            }
+            self.joints.push(JointState {
+                joint,
+                name: estimate.joint(joint).name.clone(),
+                which: mask,
+                theta,
+                theta0_sq: theta.map(|t| t * t),
+            });
+        }
+        Ok(self)
     }
 
     /// The law.
@@ -160,16 +292,43 @@ impl Adaptation {
         self.inv_gamma
     }
 
+    /// The gain `1/gamma_J` of the joint parameters.
+    pub fn joint_inv_gamma(&self) -> f64 {
+        self.joint_inv_gamma
+    }
+
     /// The adapted bodies.
     pub fn links(&self) -> impl Iterator<Item = usize> + '_ {
         self.links.iter().map(|s| s.body)
     }
 
-    /// Whether every adapted link's current estimate is physically
-    /// consistent (`f(phi_hat)` positive-definite, by Cholesky; this is the
-    /// per-tick check).
+    /// The joints with adapted parameters.
+    pub fn joints(&self) -> impl Iterator<Item = usize> + '_ {
+        self.joints.iter().map(|s| s.joint)
+    }
+
+    /// Whether any joint parameter is adapted.
+    pub fn adapts_joints(&self) -> bool {
+        !self.joints.is_empty()
+    }
+
+    /// Whether some adapted joint parameter is a friction coefficient.
+    pub fn adapts_friction(&self) -> bool {
+        self.joints.iter().any(|s| s.which[1] || s.which[2])
+    }
+
+    /// The smallest adapted joint parameter over the run so far (the
+    /// initial estimate included), or `None` if none is adapted.
+    pub fn min_joint_param(&self) -> Option<f64> {
+        (!self.joints.is_empty()).then_some(self.min_joint_param)
+    }
+
+    /// Whether every adapted estimate is physically consistent: each
+    /// adapted link's `f(phi_hat)` positive-definite (by Cholesky; this is the
+    /// per-tick check), and each adapted joint parameter non-negative.
     pub fn all_consistent(&self) -> bool {
         self.links.iter().all(|s| s.consistent)
+            && self.joints.iter().all(|s| (0..3).all(|k| !s.which[k] || (s.theta[k].is_finite() && s.theta[k] >= 0.0)))
     }
 
     /// Per adapted link: whether its estimate is consistent.
@@ -187,8 +346,10 @@ impl Adaptation {
     }
 
     /// `sum_i D(f(phi_i) || f(phi_hat_i))` over the adapted links (true
-    /// parameters first, as in eq. 25), or infinity if some estimate is
-    /// inconsistent (the divergence is then undefined, i.e. unbounded).
+    /// parameters first, as in eq. 25), plus the scalar divergence
+    /// `D(theta || theta_hat)` of every adapted joint parameter, or infinity
+    /// if some estimate is inconsistent or some true joint parameter is zero
+    /// (the divergence is then undefined, i.e. unbounded).
     pub fn divergence_to(&self, truth: &Model) -> f64 {
         let mut total = 0.0;
         for s in &self.links {
@@ -197,24 +358,51 @@ impl Adaptation {
                 Err(_) => return f64::INFINITY,
             }
         }
+        for s in &self.joints {
+            let real = truth.joint_params(s.joint).to_array();
+            for k in (0..3).filter(|&k| s.which[k]) {
+                match scalar::divergence(real[k], s.theta[k]) {
+                    Ok(d) => total += d,
+                    Err(_) => return f64::INFINITY,
+                }
+            }
+        }
         total
     }
 
-    /// The Euclidean norm of `Phi_hat - Phi` over the adapted links
-    /// (infinite, never NaN, if an estimate is not finite).
+    /// The Euclidean norm of `[Phi_hat; Psi_hat] - [Phi; Psi]` over the
+    /// adapted links and joint parameters (infinite, never NaN, if an
+    /// estimate is not finite).
     pub fn param_error_norm(&self, truth: &Model) -> f64 {
-        let e = self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>().sqrt();
+        let links = self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>();
+        let e = (links + self.joint_error_squares(truth, |_, _| 1.0)).sqrt();
         if e.is_nan() { f64::INFINITY } else { e }
+    }
+
+    /// `sum w(s, k) (theta_hat - theta)^2` over the adapted joint parameters.
+    fn joint_error_squares(&self, truth: &Model, w: impl Fn(&JointState, usize) -> f64) -> f64 {
+        let mut sum = 0.0;
+        for s in &self.joints {
+            let real = truth.joint_params(s.joint).to_array();
+            for k in (0..3).filter(|&k| s.which[k]) {
+                sum += w(s, k) * (s.theta[k] - real[k]).powi(2);
+            }
+        }
+        sum
     }
 
     /// The parameter part `V_p` of the Lyapunov function (table above),
     /// against the true parameters: infinite for the natural law with an
     /// inconsistent estimate; zero without adaptation.
     pub fn lyapunov_value(&self, truth: &Model) -> f64 {
-        let gamma = if self.inv_gamma > 0.0 { 1.0 / self.inv_gamma } else { return 0.0 };
+        let gamma = if self.inv_gamma > 0.0 { 1.0 / self.inv_gamma } else { 0.0 };
+        let gamma_j = if self.joint_inv_gamma > 0.0 { 1.0 / self.joint_inv_gamma } else { 0.0 };
         match self.law {
             AdaptationLaw::NoAdaptation => 0.0,
-            AdaptationLaw::Euclidean => 0.5 * gamma * self.param_error_norm(truth).powi(2),
+            AdaptationLaw::Euclidean => {
+                let links = self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>();
+                0.5 * gamma * links + 0.5 * gamma_j * self.joint_error_squares(truth, |_, _| 1.0)
+            }
             AdaptationLaw::ConstPullback => {
                 let mut v = 0.0;
                 for s in &self.links {
@@ -223,9 +411,27 @@ impl Adaptation {
                     let w = s.p_inv * pseudo_inertia(&e);
                     v += 0.5 * gamma * (w * w).trace();
                 }
+                v + 0.5 * gamma_j * self.joint_error_squares(truth, |s, k| 1.0 / s.theta0_sq[k])
+            }
+            AdaptationLaw::Natural(_) => {
+                let mut v = 0.0;
+                for s in &self.links {
+                    match bregman_divergence(&pseudo_inertia(truth.link_params(s.body)), &pseudo_inertia(&s.phi)) {
+                        Ok(d) => v += gamma * d,
+                        Err(_) => return f64::INFINITY,
+                    }
+                }
+                for s in &self.joints {
+                    let real = truth.joint_params(s.joint).to_array();
+                    for k in (0..3).filter(|&k| s.which[k]) {
+                        match scalar::divergence(real[k], s.theta[k]) {
+                            Ok(d) => v += gamma_j * d,
+                            Err(_) => return f64::INFINITY,
+                        }
+                    }
+                }
                 v
             }
-            AdaptationLaw::Natural(_) => gamma * self.divergence_to(truth),
         }
     }
 
@@ -238,8 +444,12 @@ impl Adaptation {
     /// [`ControlError::LeftCone`] if the natural law's exact step in `P^-1`
     /// leaves the cone (the continuous law would blow up within the step).
     pub fn update(&mut self, b: &[f64], dt: f64, estimate: &mut Model) -> Result<(), ControlError> {
+        if self.law == AdaptationLaw::NoAdaptation {
+            return Ok(());
+        }
+        self.update_joints(b, dt, estimate)?;
         let h = dt * self.inv_gamma;
-        if h == 0.0 || self.law == AdaptationLaw::NoAdaptation {
+        if h == 0.0 {
             return Ok(());
         }
         for (s, name) in self.links.iter_mut().zip(&self.names) {
@@ -282,6 +492,43 @@ impl Adaptation {
                 return Err(ControlError::NonFinite("adapted parameter estimate"));
             }
             estimate.set_link_params(s.body, &s.phi);
+        }
+        Ok(())
+    }
+
+    /// The joint-parameter part of [`Adaptation::update`].
+    fn update_joints(&mut self, b: &[f64], dt: f64, estimate: &mut Model) -> Result<(), ControlError> {
+        let h = dt * self.joint_inv_gamma;
+        if self.joints.is_empty() || h == 0.0 {
+            return Ok(());
+        }
+        let base = 10 * estimate.nv();
+        let needed = base + 3 * estimate.nv();
+        if b.len() < needed {
+            return Err(ControlError::Dynamics(nac_multibody::DynamicsError::Dimension {
+                what: "adaptation signal b (with joint parameters)",
+                expected: needed,
+                got: b.len(),
+            }));
+        }
+        for s in &mut self.joints {
+            for k in (0..3).filter(|&k| s.which[k]) {
+                let bk = b[base + 3 * s.joint + k];
+                let t = s.theta[k];
+                s.theta[k] = match self.law {
+                    AdaptationLaw::NoAdaptation => t,
+                    AdaptationLaw::Euclidean => t - h * bk,
+                    AdaptationLaw::ConstPullback => t - h * s.theta0_sq[k] * bk,
+                    AdaptationLaw::Natural(step) => step.apply_scalar(t, bk, h).map_err(|source| {
+                        ControlError::LeftHalfLine { joint: s.name.clone(), parameter: JointParams::NAMES[k], source }
+                    })?,
+                };
+                if !s.theta[k].is_finite() {
+                    return Err(ControlError::NonFinite("adapted joint-parameter estimate"));
+                }
+                self.min_joint_param = self.min_joint_param.min(s.theta[k]);
+            }
+            estimate.set_joint_params_unchecked(s.joint, JointParams::from_array(s.theta));
         }
         Ok(())
     }

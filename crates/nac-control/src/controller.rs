@@ -2,12 +2,29 @@
 //! eq. 7, with Remark 1's gains or constant diagonal gains) and adaptive
 //! computed-torque control (eq. 2 and 6). Both produce the adaptation signal
 //! `b` of eq. 23, so every adaptation law works with either.
+//!
+//! # Joint parameters
+//! The estimate's armature is part of its rigid-body dynamics (it is in
+//! `M(q, Phi_hat)`, hence in `Y Phi_hat` and in Remark 1's `K`). Its friction
+//! is compensated as a separate term, `u += Fv_hat qd + Fc_hat s(qd)` on the
+//! measured velocity, whenever the estimate has friction or friction is
+//! adapted. The sign function `s` is the smooth
+//! `tanh(qd / 0.05 rad/s)` by default ([`AdaptiveController::DEFAULT_FRICTION_SIGN`]):
+//! at the study's speeds (about 1 rad/s) it is the full Coulomb level except
+//! near reversals, and unlike `sgn` it does not switch the compensation by
+//! `2 Fc` on every sign change of a noisy measured velocity (which would put
+//! chatter into the torque and into the adaptation signal). The joint part of
+//! `b` is `r_j [a_j, qd_j, s(qd_j)]` (Slotine-Li; `a` is the reference
+//! acceleration, `a - lambda r` under Remark 1) or `y_j [qdd_j, qd_j, s(qd_j)]`
+//! (computed torque), matching [`nac_multibody::joint_regressor`].
 
 use crate::ControlError;
 use crate::adaptation::Adaptation;
 use crate::lyapunov::solve_lyapunov;
 use crate::trajectory::Desired;
-use nac_multibody::{Data, DynamicsError, Model, mass_matrix_solve, rnea, slotine_li_with_adjoint};
+use nac_multibody::{
+    Data, DynamicsError, Model, SignFunction, friction_torques, mass_matrix_solve, rnea, slotine_li_with_adjoint,
+};
 use nalgebra::DMatrix;
 
 /// Gains of the Slotine-Li controller.
@@ -66,6 +83,36 @@ impl ControlLaw {
     }
 }
 
+/// Which error signal and acceleration pair with the joint-parameter
+/// regressor rows `[a_j, qd_j, s(qd_j)]` in `b`.
+enum JointSignal<'a> {
+    /// `r_j` with the reference acceleration `a` (held in `self.a`).
+    SlotineLi,
+    /// `y_j = (M_hat^-1 B^T P e)_j` with the measured acceleration.
+    ComputedTorque(&'a [f64]),
+}
+
+impl AdaptiveController {
+    /// Fills the joint part of `b` (entries `10 n..13 n`) when joint
+    /// parameters are adapted.
+    fn joint_signal(&mut self, qd: &[f64], which: JointSignal<'_>) {
+        if !self.adaptation.adapts_joints() {
+            return;
+        }
+        let n = qd.len();
+        let (err, acc): (&[f64], &[f64]) = match which {
+            JointSignal::SlotineLi => (&self.r, &self.a),
+            JointSignal::ComputedTorque(qdd) => (&self.y, qdd),
+        };
+        let bj = &mut self.b[10 * n..];
+        for j in 0..n {
+            bj[3 * j] = err[j] * acc[j];
+            bj[3 * j + 1] = err[j] * qd[j];
+            bj[3 * j + 2] = err[j] * self.sign.eval(qd[j]);
+        }
+    }
+}
+
 /// The resolved controller with its precomputed matrices.
 #[derive(Clone, Debug)]
 enum Resolved {
@@ -93,6 +140,8 @@ pub struct AdaptiveController {
     y: Vec<f64>,
     b: Vec<f64>,
     u: Vec<f64>,
+    friction: Vec<f64>,
+    sign: SignFunction,
 }
 
 fn positive(what: &'static str, x: f64) -> Result<f64, ControlError> {
@@ -165,9 +214,32 @@ impl AdaptiveController {
             a: vec![0.0; n],
             r: vec![0.0; n],
             y: vec![0.0; n],
-            b: vec![0.0; 10 * n],
+            b: vec![0.0; 13 * n],
             u: vec![0.0; n],
+            friction: vec![0.0; n],
+            sign: Self::DEFAULT_FRICTION_SIGN,
         })
+    }
+
+    /// The sign function of friction compensation and of the Coulomb
+    /// entries of `b` unless [`AdaptiveController::set_friction_sign`] says
+    /// otherwise: `tanh(qd / 0.05 rad/s)` (see the module docs for why).
+    pub const DEFAULT_FRICTION_SIGN: SignFunction = SignFunction::Tanh { velocity_scale: 0.05 };
+
+    /// Sets the sign function of friction compensation.
+    ///
+    /// # Errors
+    /// [`ControlError::Dynamics`] for a `Tanh` scale that is not finite and
+    /// positive.
+    pub fn set_friction_sign(&mut self, sign: SignFunction) -> Result<(), ControlError> {
+        sign.validate()?;
+        self.sign = sign;
+        Ok(())
+    }
+
+    /// The sign function of friction compensation.
+    pub fn friction_sign(&self) -> SignFunction {
+        self.sign
     }
 
     /// The control law.
@@ -190,7 +262,9 @@ impl AdaptiveController {
         &self.u
     }
 
-    /// The adaptation signal `b` of the last tick (eq. 23), length `10 n`.
+    /// The adaptation signal `b` of the last tick (eq. 23), length `13 n`:
+    /// the `10 n` link entries, then `[Ia, Fv, Fc]` per joint (filled only
+    /// when joint parameters are adapted, zero otherwise).
     pub fn b(&self) -> &[f64] {
         &self.b
     }
@@ -252,9 +326,10 @@ impl AdaptiveController {
                     &self.v,
                     &self.a,
                     &self.r,
-                    &mut self.b,
+                    &mut self.b[..10 * n],
                 )?;
                 self.u.copy_from_slice(tau);
+                self.joint_signal(qd, JointSignal::SlotineLi);
             }
             Resolved::Diagonal { k, lambda } => {
                 for i in 0..n {
@@ -270,11 +345,12 @@ impl AdaptiveController {
                     &self.v,
                     &self.a,
                     &self.r,
-                    &mut self.b,
+                    &mut self.b[..10 * n],
                 )?;
                 for i in 0..n {
                     self.u[i] = tau[i] - k[i] * self.r[i];
                 }
+                self.joint_signal(qd, JointSignal::SlotineLi);
             }
             Resolved::ComputedTorque { kp, kv, p_lower } => {
                 for i in 0..n {
@@ -297,7 +373,23 @@ impl AdaptiveController {
                     other => other.into(),
                 })?;
                 // b = Y(q, qd, qdd)^T y (the Slotine-Li regressor at v = qd, a = qdd).
-                slotine_li_with_adjoint(&self.estimate, &mut self.data, q, qd, qd, qdd, &self.y, &mut self.b)?;
+                slotine_li_with_adjoint(
+                    &self.estimate,
+                    &mut self.data,
+                    q,
+                    qd,
+                    qd,
+                    qdd,
+                    &self.y,
+                    &mut self.b[..10 * n],
+                )?;
+                self.joint_signal(qd, JointSignal::ComputedTorque(qdd));
+            }
+        }
+        if self.adaptation.adapts_friction() || self.estimate.has_friction() {
+            friction_torques(&self.estimate, qd, self.sign, &mut self.friction)?;
+            for (u, f) in self.u.iter_mut().zip(&self.friction) {
+                *u += f;
             }
         }
         if !self.u.iter().all(|x| x.is_finite()) {

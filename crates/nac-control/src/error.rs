@@ -27,6 +27,33 @@ pub enum ControlError {
         /// What failed.
         source: SpdError,
     },
+    /// A natural-law step of a joint parameter left the positive half-line
+    /// (the exact step in `1/theta`, when the continuous law escapes to
+    /// infinity within the period).
+    #[error("natural adaptation of the {parameter} of joint `{joint}` left the positive half-line: {source}")]
+    LeftHalfLine {
+        /// The joint.
+        joint: String,
+        /// `armature`, `viscous` or `coulomb`.
+        parameter: &'static str,
+        /// What failed.
+        source: SpdError,
+    },
+    /// A law that needs positive initial joint parameters (natural,
+    /// constant pullback) was given one that is zero, negative or not finite.
+    #[error(
+        "the initial estimate of the {parameter} of joint `{joint}` is {value}; the {law} law needs it strictly positive (start from a small positive guess)"
+    )]
+    NonPositiveJointEstimate {
+        /// The joint.
+        joint: String,
+        /// `armature`, `viscous` or `coulomb`.
+        parameter: &'static str,
+        /// Its value.
+        value: f64,
+        /// Which law.
+        law: &'static str,
+    },
     /// A law that needs a positive-definite initial pseudo-inertia (natural,
     /// constant pullback) was given a physically inconsistent estimate.
     #[error(
@@ -43,6 +70,18 @@ pub enum ControlError {
     /// A gain or setting is out of its domain.
     #[error("invalid {what}: {value} ({why})")]
     InvalidSetting {
+        /// Which setting.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The rule it breaks.
+        why: &'static str,
+    },
+    /// A per-joint setting is out of its domain.
+    #[error("joint `{joint}`: invalid {what} {value} ({why})")]
+    BadJointSetting {
+        /// The joint.
+        joint: String,
         /// Which setting.
         what: &'static str,
         /// Its value.

@@ -11,6 +11,11 @@
 //! - [`Plant`] and [`simulate`]: the true model under forward dynamics at the
 //!   plant rate, the controller at the control rate with zero-order hold, the
 //!   study's metrics ([`Metrics`]), and divergence detection.
+//! - A realistic plant, every feature off by default: the true model's joint
+//!   friction ([`PlantFriction`]), torque saturation
+//!   ([`Plant::set_torque_limits`]), encoder quantisation and noise with a
+//!   filtered finite-difference velocity ([`Sensing`]), and a control delay
+//!   of whole ticks ([`SimConfig::delay_ticks`]).
 //! - [`Reference`] trajectories, [`Payload`]s, and the indirect
 //!   least-squares baseline [`fit_least_squares`].
 //!
@@ -30,10 +35,11 @@ mod lyapunov;
 mod noise;
 mod payload;
 mod plant;
+mod sensing;
 mod simulate;
 mod trajectory;
 
-pub use adaptation::{Adaptation, AdaptationLaw};
+pub use adaptation::{Adaptation, AdaptationLaw, JointParamSelection};
 pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
 pub use error::ControlError;
 pub use least_squares::{LeastSquaresFit, fit_least_squares};
@@ -41,6 +47,7 @@ pub use lyapunov::solve_lyapunov;
 pub use nac_spd::update::NaturalStep;
 pub use noise::perturbed_estimate;
 pub use payload::Payload;
-pub use plant::{Integrator, Plant};
+pub use plant::{Integrator, Plant, PlantFriction};
+pub use sensing::{Sensing, Sensor};
 pub use simulate::{Metrics, Record, RoundMetrics, SimConfig, SimOutcome, Termination, simulate};
 pub use trajectory::{Desired, Reference};

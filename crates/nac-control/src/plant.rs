@@ -1,6 +1,34 @@
-//! The simulated robot: the true model stepped in time by forward dynamics.
+//! The simulated robot: the true model stepped in time by forward dynamics,
+//! with the joint friction of the true model and, optionally, torque limits.
+//!
+//! # Friction in the plant
+//! When the true model has joint friction (`Fv`, `Fc` of
+//! [`nac_multibody::JointParams`], e.g. from URDF `<dynamics>`), every
+//! evaluation of the dynamics subtracts
+//!
+//! $$ \tau_f = F_v \dot q + F_c \bigl(1 + (r_s - 1) e^{-(\dot q / v_s)^2}\bigr)
+//!    \tanh(\dot q / v_\epsilon) $$
+//!
+//! from the applied torque ([`PlantFriction`]): viscous friction, a Coulomb
+//! level that rises to the breakaway level `r_s Fc` at low speed (the
+//! Stribeck effect, `r_s >= 1`, `v_s` the Stribeck velocity), and a smooth
+//! sign of width `v_eps`. This is a smooth model, not a stiction-capable
+//! one: near rest it acts as a steep viscous term of slope `r_s Fc / v_eps`,
+//! so a joint creeps at very low speed instead of sticking. The slope is
+//! what limits `v_eps` for an explicit integrator: the step must satisfy
+//! about `dt r_s Fc / (v_eps M_jj) < 1`; the default `v_eps = 0.01 rad/s` is
+//! far inside that bound for the WAM at 10 kHz (checked by
+//! [`Plant::friction_stiffness`]).
 
+use crate::ControlError;
 use nac_multibody::{Data, DynamicsError, Model, aba, kinetic_energy, potential_energy};
+
+/// Which state the dynamics are evaluated at.
+#[derive(Clone, Copy)]
+enum Src {
+    State,
+    Tmp,
+}
 
 /// How the plant's state is advanced over one plant step with the torque held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -27,6 +55,54 @@ impl Integrator {
     }
 }
 
+/// The smooth Coulomb-Stribeck friction law of the plant (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantFriction {
+    /// Width `v_eps` of the smooth sign `tanh(qd / v_eps)` (rad/s).
+    pub sign_velocity: f64,
+    /// Breakaway-to-Coulomb ratio `r_s >= 1` (1: no Stribeck effect).
+    pub stiction_ratio: f64,
+    /// Stribeck velocity `v_s` (rad/s).
+    pub stribeck_velocity: f64,
+}
+
+impl Default for PlantFriction {
+    /// `v_eps = 0.01 rad/s`, no Stribeck effect (`r_s = 1`), `v_s = 0.1 rad/s`.
+    fn default() -> Self {
+        Self { sign_velocity: 0.01, stiction_ratio: 1.0, stribeck_velocity: 0.1 }
+    }
+}
+
+impl PlantFriction {
+    /// Checks the parameters.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] for a non-positive width or Stribeck
+    /// velocity, or a ratio below 1.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let bad = |what, value, why| Err(ControlError::InvalidSetting { what, value, why });
+        if !(self.sign_velocity.is_finite() && self.sign_velocity > 0.0) {
+            return bad("plant friction sign velocity", self.sign_velocity, "must be finite and positive");
+        }
+        if !(self.stribeck_velocity.is_finite() && self.stribeck_velocity > 0.0) {
+            return bad("plant Stribeck velocity", self.stribeck_velocity, "must be finite and positive");
+        }
+        if !(self.stiction_ratio.is_finite() && self.stiction_ratio >= 1.0) {
+            return bad("plant stiction ratio", self.stiction_ratio, "must be finite and at least 1");
+        }
+        Ok(())
+    }
+
+    /// The friction torque of one joint with coefficients `fv`, `fc` at
+    /// velocity `qd`.
+    #[inline]
+    pub fn torque(&self, fv: f64, fc: f64, qd: f64) -> f64 {
+        let x = qd / self.stribeck_velocity;
+        let level = fc * (1.0 + (self.stiction_ratio - 1.0) * (-x * x).exp());
+        fv * qd + level * (qd / self.sign_velocity).tanh()
+    }
+}
+
 /// The true robot: its model (with the true `Phi`, payloads included), the
 /// state `(q, qd)`, and an integrator. Steps allocate nothing.
 #[derive(Debug)]
@@ -34,6 +110,10 @@ pub struct Plant {
     model: Model,
     data: Data,
     integrator: Integrator,
+    friction: PlantFriction,
+    has_friction: bool,
+    torque_limits: Option<Vec<f64>>,
+    net: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
@@ -51,8 +131,12 @@ impl Plant {
         let z = || vec![0.0; n];
         Self {
             data: Data::new(&model),
+            has_friction: model.has_friction(),
             model,
             integrator,
+            friction: PlantFriction::default(),
+            torque_limits: None,
+            net: z(),
             q: z(),
             qd: z(),
             qdd: z(),
@@ -66,6 +150,114 @@ impl Plant {
     /// The true model.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// Sets the friction law applied to the true model's joint friction.
+    ///
+    /// # Errors
+    /// As [`PlantFriction::validate`].
+    pub fn set_friction(&mut self, friction: PlantFriction) -> Result<(), ControlError> {
+        friction.validate()?;
+        self.friction = friction;
+        Ok(())
+    }
+
+    /// The friction law.
+    pub fn friction(&self) -> &PlantFriction {
+        &self.friction
+    }
+
+    /// The largest `dt (Fv + r_s Fc / v_eps) / M_jj(q)` over the joints at
+    /// the current state: the stiffness of the friction law relative to the
+    /// plant step `dt` (explicit integration needs it well below 1).
+    ///
+    /// # Errors
+    /// As [`nac_multibody::crba`].
+    pub fn friction_stiffness(&mut self, dt: f64) -> Result<f64, DynamicsError> {
+        let m = nac_multibody::crba(&self.model, &mut self.data, &self.q)?;
+        let f = &self.friction;
+        Ok((0..self.model.nv())
+            .map(|j| {
+                let p = self.model.joint_params(j);
+                dt * (p.viscous + f.stiction_ratio * p.coulomb / f.sign_velocity) / m[(j, j)]
+            })
+            .fold(0.0, f64::max))
+    }
+
+    /// Limits the applied torque of each joint to `[-limit, limit]`
+    /// (actuator saturation); `None` removes the limits.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] naming the joint for a limit that is
+    /// not positive (infinite is allowed: no limit), or a wrong length.
+    pub fn set_torque_limits(&mut self, limits: Option<&[f64]>) -> Result<(), ControlError> {
+        let Some(limits) = limits else {
+            self.torque_limits = None;
+            return Ok(());
+        };
+        let n = self.model.nv();
+        if limits.len() != n {
+            return Err(ControlError::InvalidSetting {
+                what: "torque limits",
+                value: limits.len() as f64,
+                why: "there must be one per joint",
+            });
+        }
+        if let Some(j) = limits.iter().position(|l| l.is_nan() || *l <= 0.0) {
+            return Err(ControlError::BadJointSetting {
+                joint: self.model.joint(j).name.clone(),
+                what: "torque limit",
+                value: limits[j],
+                why: "must be positive (or infinite for no limit)",
+            });
+        }
+        self.torque_limits = Some(limits.to_vec());
+        Ok(())
+    }
+
+    /// The torque limits, if any.
+    pub fn torque_limits(&self) -> Option<&[f64]> {
+        self.torque_limits.as_deref()
+    }
+
+    /// Clips `u` to the torque limits in place; returns whether any joint
+    /// was clipped.
+    pub fn saturate(&self, u: &mut [f64]) -> bool {
+        let Some(limits) = &self.torque_limits else { return false };
+        let mut clipped = false;
+        for (x, l) in u.iter_mut().zip(limits) {
+            if x.abs() > *l {
+                *x = x.clamp(-l, *l);
+                clipped = true;
+            }
+        }
+        clipped
+    }
+
+    /// The joint friction torques of the plant at velocity `qd`, into `out`.
+    pub fn friction_torques(&self, qd: &[f64], out: &mut [f64]) {
+        for (j, o) in out.iter_mut().enumerate() {
+            let p = self.model.joint_params(j);
+            *o = self.friction.torque(p.viscous, p.coulomb, qd[j]);
+        }
+    }
+
+    /// `FD(q, qd, u - tau_f(qd))` into `data.qdd`.
+    fn forward(&mut self, q_src: Src, u: &[f64]) -> Result<(), DynamicsError> {
+        let (q, qd) = match q_src {
+            Src::State => (&self.q, &self.qd),
+            Src::Tmp => (&self.q_tmp, &self.v_tmp),
+        };
+        if self.has_friction {
+            for j in 0..self.model.nv() {
+                let p = self.model.joint_params(j);
+                self.net[j] = u[j] - self.friction.torque(p.viscous, p.coulomb, qd[j]);
+            }
+            aba(&self.model, &mut self.data, q, qd, &self.net)?;
+        } else {
+            aba(&self.model, &mut self.data, q, qd, u)?;
+        }
+        Ok(())
     }
 
     /// The integrator.
@@ -103,13 +295,17 @@ impl Plant {
         &self.qdd
     }
 
-    /// The acceleration `FD(q, qd, u)` at the current state under torque `u`
-    /// (what an ideal accelerometer reads just before `u` changes).
+    /// The acceleration `FD(q, qd, u - tau_f)` at the current state under
+    /// torque `u` (what an ideal accelerometer reads just before `u` changes).
     ///
     /// # Errors
     /// As [`nac_multibody::aba`].
     pub fn acceleration(&mut self, u: &[f64]) -> Result<&[f64], DynamicsError> {
-        aba(&self.model, &mut self.data, &self.q, &self.qd, u)
+        if u.len() != self.model.nv() {
+            return Err(DynamicsError::Dimension { what: "tau", expected: self.model.nv(), got: u.len() });
+        }
+        self.forward(Src::State, u)?;
+        Ok(self.data.qdd())
     }
 
     /// Total mechanical energy `T + U` at the current state.
@@ -129,8 +325,8 @@ impl Plant {
         let n = self.model.nv();
         match self.integrator {
             Integrator::SemiImplicitEuler => {
-                let qdd = aba(&self.model, &mut self.data, &self.q, &self.qd, u)?;
-                self.qdd.copy_from_slice(qdd);
+                self.forward(Src::State, u)?;
+                self.qdd.copy_from_slice(self.data.qdd());
                 for i in 0..n {
                     self.qd[i] += dt * self.qdd[i];
                     self.q[i] += dt * self.qd[i];
@@ -139,18 +335,19 @@ impl Plant {
             Integrator::Rk4 => {
                 let half = 0.5 * dt;
                 for stage in 0..4 {
-                    let (qs, vs): (&[f64], &[f64]) = if stage == 0 {
-                        (&self.q, &self.qd)
+                    let src = if stage == 0 {
+                        Src::State
                     } else {
                         let s = if stage == 3 { dt } else { half };
                         for i in 0..n {
                             self.q_tmp[i] = self.q[i] + s * self.k_q[stage - 1][i];
                             self.v_tmp[i] = self.qd[i] + s * self.k_v[stage - 1][i];
                         }
-                        (&self.q_tmp, &self.v_tmp)
+                        Src::Tmp
                     };
-                    let acc = aba(&self.model, &mut self.data, qs, vs, u)?;
-                    self.k_v[stage].copy_from_slice(acc);
+                    self.forward(src, u)?;
+                    self.k_v[stage].copy_from_slice(self.data.qdd());
+                    let vs = if stage == 0 { &self.qd } else { &self.v_tmp };
                     self.k_q[stage].copy_from_slice(vs);
                 }
                 self.qdd.copy_from_slice(&self.k_v[0]);

@@ -5,6 +5,7 @@
 use crate::ControlError;
 use crate::controller::{AdaptiveController, ControlLaw};
 use crate::plant::{Integrator, Plant};
+use crate::sensing::{Sensing, Sensor};
 use crate::trajectory::{Desired, Reference};
 use std::time::Instant;
 
@@ -23,6 +24,15 @@ pub struct SimConfig {
     pub max_tracking_error: f64,
     /// Record a sample every this many control ticks (`None`: no time series).
     pub record_every: Option<usize>,
+    /// What the controller measures: `None` gives it the true `(q, qd)`;
+    /// otherwise encoder positions and a filtered finite-difference velocity
+    /// ([`Sensing`]).
+    pub sensing: Option<Sensing>,
+    /// The torque computed at tick `k` is applied from tick `k + delay_ticks`
+    /// (a control delay of whole ticks). Until the first computed torque is
+    /// due, the plant receives the torque of tick 0 (the controller is taken
+    /// as having held the robot at its start before `t = 0`).
+    pub delay_ticks: usize,
 }
 
 impl Default for SimConfig {
@@ -37,6 +47,8 @@ impl Default for SimConfig {
             integrator: Integrator::SemiImplicitEuler,
             max_tracking_error: std::f64::consts::TAU,
             record_every: None,
+            sensing: None,
+            delay_ticks: 0,
         }
     }
 }
@@ -84,6 +96,12 @@ pub struct Metrics {
     pub final_param_error: f64,
     /// Control ticks simulated.
     pub ticks: usize,
+    /// Fraction of control ticks at which the plant clipped the torque of
+    /// some joint (0 without torque limits).
+    pub saturated_frac: f64,
+    /// The smallest adapted joint parameter over the run (`None` if no
+    /// joint parameter is adapted).
+    pub min_joint_param: Option<f64>,
 }
 
 /// The RMS error of one round.
@@ -181,6 +199,11 @@ pub fn simulate(
     if config.record_every == Some(0) {
         return bad("record_every", 0.0, "must be at least 1");
     }
+    let dt_control_check = 1.0 / config.control_rate;
+    let mut sensor = match &config.sensing {
+        Some(s) => Some(Sensor::new(n, s, dt_control_check)?),
+        None => None,
+    };
     let dt_control = 1.0 / config.control_rate;
     let dt_plant = dt_control / substeps as f64;
     let ticks = (reference.duration() / dt_control).round() as usize;
@@ -219,6 +242,12 @@ pub fn simulate(
     let mut qdd = vec![0.0; n];
     let mut termination = Termination::Completed;
     let mut done_ticks = 0;
+    let mut saturated_ticks = 0usize;
+    // Torques computed but not yet applied (delay_ticks of them), oldest first.
+    let mut queue: std::collections::VecDeque<Vec<f64>> =
+        std::collections::VecDeque::with_capacity(config.delay_ticks + 1);
+    let mut measured_q = vec![0.0; n];
+    let mut measured_qd = vec![0.0; n];
 
     for k in 0..ticks {
         // k / rate rather than k * dt: exact for whole milliseconds at 1 kHz.
@@ -269,14 +298,40 @@ pub fn simulate(
                 }
             }
         }
-        let (q, qd) = (plant.q(), plant.qd());
+        let (q, qd) = match sensor.as_mut() {
+            Some(s) => {
+                let (mq, mqd) = s.measure(plant.q(), plant.qd());
+                measured_q.copy_from_slice(mq);
+                measured_qd.copy_from_slice(mqd);
+                (&measured_q[..], &measured_qd[..])
+            }
+            None => (plant.q(), plant.qd()),
+        };
         match controller.tick(q, qd, &qdd, &desired) {
-            Ok(u) => held.copy_from_slice(u),
+            Ok(u) => {
+                if config.delay_ticks == 0 {
+                    held.copy_from_slice(u);
+                } else {
+                    if k == 0 {
+                        // The torque held before the start, for the first delay_ticks ticks.
+                        held.copy_from_slice(u);
+                        for _ in 0..config.delay_ticks {
+                            queue.push_back(u.to_vec());
+                        }
+                    }
+                    let mut slot = queue.pop_front().expect("the queue holds delay_ticks torques");
+                    held.copy_from_slice(&slot);
+                    slot.copy_from_slice(u);
+                    queue.push_back(slot);
+                }
+            }
             Err(e) => {
                 termination = Termination::Diverged { t, reason: format!("controller: {e}") };
                 break;
             }
         }
+        max_torque = held.iter().fold(max_torque, |m, u| m.max(u.abs()));
+        saturated_ticks += usize::from(plant.saturate(&mut held));
         // The tick succeeded: it counts.
         inconsistent_ticks += usize::from(inconsistent);
         let deg2 = err2 * (180.0 / std::f64::consts::PI).powi(2);
@@ -285,7 +340,6 @@ pub fn simulate(
         round_count[round] += n;
         total_sum += deg2;
         total_count += n;
-        max_torque = held.iter().fold(max_torque, |m, u| m.max(u.abs()));
         if let Some(rec) = record.as_mut().filter(|_| recording) {
             rec.t.push(t);
             rec.q.extend_from_slice(plant.q());
@@ -333,6 +387,8 @@ pub fn simulate(
         final_divergence: controller.adaptation().divergence_to(plant.model()),
         final_param_error: controller.adaptation().param_error_norm(plant.model()),
         ticks: done_ticks,
+        saturated_frac: if done_ticks == 0 { 0.0 } else { saturated_ticks as f64 / done_ticks as f64 },
+        min_joint_param: controller.adaptation().min_joint_param(),
     };
     Ok(SimOutcome { metrics, rounds, record, termination, wall_seconds: start.elapsed().as_secs_f64() })
 }

@@ -15,13 +15,17 @@
 mod error;
 mod output;
 pub mod paper;
+mod realism;
 mod runner;
 mod spec;
 pub mod summary;
 mod trial;
 
 pub use error::ExperimentError;
-pub use output::{ROUNDS_HEADER, TIMESERIES_HEADER, TIMING_HEADER, TRIALS_HEADER};
+pub use output::{ROUNDS_HEADER, TIMESERIES_HEADER, TIMING_HEADER, TRIALS_EXTRA_COLUMNS, TRIALS_HEADER};
+pub use realism::{
+    FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
+};
 pub use runner::{RunOptions, RunReport, Shard, experiment_dir, merge, run};
 pub use spec::{Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectorySpec};
 pub use trial::{Trial, TrialOutput, draw_seed, enumerate, models, run_trial};

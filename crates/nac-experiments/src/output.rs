@@ -22,6 +22,15 @@ use std::path::{Path, PathBuf};
 
 /// Header of `trials.csv`.
 pub const TRIALS_HEADER: &str = "trial,experiment,case,law,sigma,inv_gamma,draw,seed,rms_deg,rms_last_round_deg,frac_inconsistent,final_divergence,final_param_error,max_torque,diverged,diverged_at,diverged_reason,redraws,ticks";
+/// The columns appended to [`TRIALS_HEADER`] in the `trials.csv` of an
+/// experiment that uses joint parameters or the realistic plant
+/// ([`crate::Experiment::is_realistic`]): how the controller treats the joint
+/// parameters (`none`, `fixed`, `adapted`), the smallest adapted joint
+/// parameter over the run (empty when none is adapted), the fraction of
+/// ticks with some joint's torque saturated, the encoder noise (deg) and the
+/// control delay (ticks).
+pub const TRIALS_EXTRA_COLUMNS: &str = "joint_params,min_joint_param,saturated_frac,noise_deg,delay_ticks";
+
 /// Header of `rounds.csv`.
 pub const ROUNDS_HEADER: &str = "trial,experiment,case,law,sigma,inv_gamma,draw,round,amplitude,rms_deg";
 /// Header of `timeseries.csv`.
@@ -58,6 +67,16 @@ impl Table {
             Table::Timing => TIMING_HEADER,
         }
     }
+
+    /// The header, with [`TRIALS_EXTRA_COLUMNS`] for `trials.csv` of an
+    /// extended experiment.
+    pub(crate) fn header_with(self, extended: bool) -> std::borrow::Cow<'static, str> {
+        if extended && self == Table::Trials {
+            format!("{TRIALS_HEADER},{TRIALS_EXTRA_COLUMNS}").into()
+        } else {
+            self.header().into()
+        }
+    }
 }
 
 /// Quotes a CSV field if it needs it.
@@ -67,7 +86,7 @@ fn field(s: &str) -> String {
 
 /// The rows one trial contributes to each table, as CSV text (each row ends
 /// with a newline).
-pub(crate) fn rows(experiment: &str, out: &TrialOutput) -> [String; 4] {
+pub(crate) fn rows(experiment: &str, out: &TrialOutput, extended: bool) -> [String; 4] {
     let t = &out.trial;
     let m = &out.outcome.metrics;
     let (diverged, at, reason) = match &out.outcome.termination {
@@ -76,8 +95,8 @@ pub(crate) fn rows(experiment: &str, out: &TrialOutput) -> [String; 4] {
     };
     let law = t.law.name();
     let case = field(&t.case);
-    let trials = format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+    let mut trials = format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         t.index,
         experiment,
         case,
@@ -98,6 +117,11 @@ pub(crate) fn rows(experiment: &str, out: &TrialOutput) -> [String; 4] {
         out.redraws,
         m.ticks
     );
+    if extended {
+        let min = m.min_joint_param.map_or(String::new(), |x| format!("{x}"));
+        trials += &format!(",{},{},{},{},{}", t.joint_mode.name(), min, m.saturated_frac, t.noise_deg, t.delay_ticks);
+    }
+    trials.push('\n');
     let mut rounds = String::new();
     for r in &out.outcome.rounds {
         rounds += &format!(
@@ -122,7 +146,7 @@ pub(crate) struct Writer {
 
 impl Writer {
     /// Opens (creating with headers where missing) the tables in `dir`.
-    pub(crate) fn open(dir: &Path, tables: &[Table]) -> Result<Self, ExperimentError> {
+    pub(crate) fn open(dir: &Path, tables: &[Table], extended: bool) -> Result<Self, ExperimentError> {
         let mut files = Vec::new();
         for &t in tables {
             let path = dir.join(t.file());
@@ -131,7 +155,7 @@ impl Writer {
             // writing its header.
             let fresh = f.metadata().map_err(io(&path))?.len() == 0;
             if fresh {
-                f.write_all(format!("{}\n", t.header()).as_bytes()).map_err(io(&path))?;
+                f.write_all(format!("{}\n", t.header_with(extended)).as_bytes()).map_err(io(&path))?;
             }
             files.push((t, f, path));
         }
@@ -235,7 +259,7 @@ pub(crate) fn filter_table(path: &Path, header: &str, keep: &HashSet<usize>) -> 
 /// Merges the shard folders `shards` of one experiment into `dest`: rows of
 /// every table sorted by trial index (each shard lists its trials in order),
 /// which is byte-identical to an unsharded run.
-pub(crate) fn merge_tables(shards: &[PathBuf], dest: &Path) -> Result<usize, ExperimentError> {
+pub(crate) fn merge_tables(shards: &[PathBuf], dest: &Path, extended: bool) -> Result<usize, ExperimentError> {
     std::fs::create_dir_all(dest).map_err(io(dest))?;
     let mut total = 0;
     for table in Table::ALL {
@@ -250,7 +274,7 @@ pub(crate) fn merge_tables(shards: &[PathBuf], dest: &Path) -> Result<usize, Exp
             let text = std::fs::read_to_string(&path).map_err(io(&path))?;
             for (k, line) in text.lines().enumerate() {
                 if k == 0 {
-                    if line != table.header() {
+                    if line != table.header_with(extended) {
                         return Err(ExperimentError::Mismatch {
                             path: path.clone(),
                             message: format!("unexpected header `{line}`"),
@@ -276,7 +300,7 @@ pub(crate) fn merge_tables(shards: &[PathBuf], dest: &Path) -> Result<usize, Exp
         if table == Table::Trials {
             total = rows.len();
         }
-        let mut text = format!("{}\n", table.header());
+        let mut text = format!("{}\n", table.header_with(extended));
         for (_, r) in rows {
             text.push_str(&r);
             text.push('\n');

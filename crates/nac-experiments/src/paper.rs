@@ -33,6 +33,8 @@ fn base(name: &str, description: &str) -> Experiment {
         gains: GainSpec::default(),
         sim: SimSpec::default(),
         timeseries_every: None,
+        plant: Default::default(),
+        joint_adaptation: None,
     }
 }
 

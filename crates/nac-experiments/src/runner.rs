@@ -102,6 +102,7 @@ pub fn run(
 ) -> Result<RunReport, ExperimentError> {
     let start = Instant::now();
     exp.validate()?;
+    exp.validate_for(robot)?;
     let dir = experiment_dir(out, exp, options.shard);
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     check_manifest(&dir, exp)?;
@@ -112,7 +113,7 @@ pub fn run(
         Table::ALL.into_iter().filter(|t| *t != Table::Timeseries || exp.timeseries_every.is_some()).collect();
 
     // Resume: the committed trials must be a prefix of this shard's order.
-    let done = repair_and_read_trials(&dir.join(Table::Trials.file()), Table::Trials.header())?;
+    let done = repair_and_read_trials(&dir.join(Table::Trials.file()), &Table::Trials.header_with(exp.is_realistic()))?;
     for (k, &i) in done.iter().enumerate() {
         if trials.get(k).map(|t| t.index) != Some(i) {
             return Err(ExperimentError::Mismatch {
@@ -128,11 +129,11 @@ pub fn run(
     let keep: HashSet<usize> = done.iter().copied().collect();
     for t in &tables {
         if *t != Table::Trials {
-            filter_table(&dir.join(t.file()), t.header(), &keep)?;
+            filter_table(&dir.join(t.file()), &t.header_with(exp.is_realistic()), &keep)?;
         }
     }
     let _lock = lock_folder(&dir)?;
-    let mut writer = Writer::open(&dir, &tables)?;
+    let mut writer = Writer::open(&dir, &tables, exp.is_realistic())?;
     let skipped = done.len();
     let todo: Vec<Trial> = trials[skipped..].to_vec();
     let total = trials.len();
@@ -183,7 +184,7 @@ pub fn run(
             while written < n_write
                 && let Some(out) = pending.remove(&written)
             {
-                writer.write(&rows(&exp.name, &out)).inspect_err(|_| halt())?;
+                writer.write(&rows(&exp.name, &out, exp.is_realistic())).inspect_err(|_| halt())?;
                 written += 1;
                 progress(skipped + written, total);
             }
@@ -272,7 +273,9 @@ pub fn merge(exp: &Experiment, out: &Path) -> Result<usize, ExperimentError> {
     for (shard, dir) in &found {
         check_manifest(dir, exp)?;
         let want = all.iter().filter(|t| shard.contains(t.index)).count();
-        let have = repair_and_read_trials(&dir.join(Table::Trials.file()), Table::Trials.header())?.len();
+        let have =
+            repair_and_read_trials(&dir.join(Table::Trials.file()), &Table::Trials.header_with(exp.is_realistic()))?
+                .len();
         if have != want {
             return Err(mismatch(format!(
                 "shard {}/{} of `{}` is incomplete: {have} of {want} trials",
@@ -284,5 +287,5 @@ pub fn merge(exp: &Experiment, out: &Path) -> Result<usize, ExperimentError> {
     std::fs::create_dir_all(&dest).map_err(io(&dest))?;
     check_manifest(&dest, exp)?;
     let dirs: Vec<PathBuf> = found.into_iter().map(|(_, d)| d).collect();
-    merge_tables(&dirs, &dest)
+    merge_tables(&dirs, &dest, exp.is_realistic())
 }

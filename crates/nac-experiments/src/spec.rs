@@ -1,7 +1,9 @@
 //! Experiments as data: a value a user can build, change and save as TOML.
 
 use crate::ExperimentError;
+use crate::realism::{JointAdaptationSpec, PlantSpec};
 use nac_control::{AdaptationLaw, ComputedTorqueGains, ControlLaw, Integrator, Payload, SimConfig, SlotineLiGains};
+use nac_multibody::Model;
 use nac_spatial::{Se3, Vec3};
 use nac_spd::Shape;
 use serde::{Deserialize, Serialize};
@@ -46,6 +48,13 @@ pub struct Experiment {
     /// `timeseries.csv` (none if absent).
     #[serde(default)]
     pub timeseries_every: Option<usize>,
+    /// The plant beyond the paper's rigid bodies: joint friction and
+    /// armature, torque limits, sensing, delay (all off by default).
+    #[serde(default, skip_serializing_if = "PlantSpec::is_ideal")]
+    pub plant: PlantSpec,
+    /// Adaptation of the joint parameters (absent: links only, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_adaptation: Option<JointAdaptationSpec>,
 }
 
 /// Which links are adapted.
@@ -108,6 +117,23 @@ pub enum Cases {
         guess: PayloadSpec,
         /// The true loads, one case each.
         payloads: Vec<PayloadSpec>,
+    },
+    /// Encoder noise levels (a robustness sweep), at one noise level `sigma`
+    /// of the initial estimate; needs a `plant.sensing` section (its noise is
+    /// replaced by each level). Every level uses the same draws.
+    Sensing {
+        /// Noise of the initial estimate.
+        sigma: f64,
+        /// Standard deviations of the encoder noise (deg).
+        noise_deg: Vec<f64>,
+    },
+    /// Control delays (a robustness sweep), at one noise level `sigma` of the
+    /// initial estimate. Every delay uses the same draws.
+    Delay {
+        /// Noise of the initial estimate.
+        sigma: f64,
+        /// Delays in whole control ticks (>= 0).
+        ticks: Vec<i64>,
     },
 }
 
@@ -287,6 +313,30 @@ impl Experiment {
                         .map_err(|e| self.invalid(format!("payload `{}`: {e}", p.name)))?;
                 }
             }
+            Cases::Sensing { sigma, noise_deg } => {
+                self.check_sigma(*sigma)?;
+                if noise_deg.is_empty() || noise_deg.iter().any(|s| !(s.is_finite() && *s >= 0.0)) {
+                    return Err(self.invalid(format!(
+                        "encoder noise levels {noise_deg:?} must be a non-empty list of finite non-negative numbers"
+                    )));
+                }
+                if self.plant.sensing.is_none() {
+                    return Err(self.invalid("noise cases need a `plant.sensing` section"));
+                }
+            }
+            Cases::Delay { sigma, ticks } => {
+                self.check_sigma(*sigma)?;
+                if ticks.is_empty() {
+                    return Err(self.invalid("`ticks` is empty"));
+                }
+                if let Some(t) = ticks.iter().find(|t| **t < 0) {
+                    return Err(self.invalid(format!("delay {t} ticks: a delay must be non-negative")));
+                }
+            }
+        }
+        self.plant.validate().map_err(|e| self.invalid(e))?;
+        if let Some(j) = &self.joint_adaptation {
+            j.validate().map_err(|e| self.invalid(e))?;
         }
         for (law, g) in &self.gains.inv_gamma {
             if AdaptationLaw::from_name(law).is_none() {
@@ -315,6 +365,43 @@ impl Experiment {
         self.sim_config()?;
         if self.timeseries_every == Some(0) {
             return Err(self.invalid("`timeseries_every` must be at least 1"));
+        }
+        Ok(())
+    }
+
+    fn check_sigma(&self, sigma: f64) -> Result<(), ExperimentError> {
+        if sigma.is_finite() && sigma >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.invalid(format!("noise level sigma {sigma} must be finite and non-negative")))
+        }
+    }
+
+    /// Whether the experiment uses any feature beyond the paper's setting
+    /// (then its `trials.csv` has the extra columns of
+    /// [`crate::TRIALS_EXTRA_COLUMNS`]).
+    pub fn is_realistic(&self) -> bool {
+        !self.plant.is_ideal()
+            || self.joint_adaptation.is_some()
+            || matches!(self.cases, Cases::Sensing { .. } | Cases::Delay { .. })
+    }
+
+    /// Checks the settings that depend on the robot: lengths of per-joint
+    /// lists, and joint parameters (errors name the joint).
+    ///
+    /// # Errors
+    /// [`ExperimentError::Invalid`].
+    pub fn validate_for(&self, robot: &Model) -> Result<(), ExperimentError> {
+        let mut m = robot.clone();
+        if let Some(j) = &self.plant.joints {
+            j.apply(&mut m, "plant.joints").map_err(|e| self.invalid(e))?;
+        }
+        if let Some(j) = &self.joint_adaptation {
+            j.guess.apply(&mut m, "joint_adaptation.guess").map_err(|e| self.invalid(e))?;
+        }
+        if let Some(limits) = self.plant.limits(robot).map_err(|e| self.invalid(e))? {
+            let mut plant = nac_control::Plant::new(robot.clone(), nac_control::Integrator::SemiImplicitEuler);
+            plant.set_torque_limits(Some(&limits)).map_err(|e| self.invalid(format!("`plant.torque_limits`: {e}")))?;
         }
         Ok(())
     }
@@ -368,6 +455,8 @@ impl Experiment {
             integrator,
             max_tracking_error: s.max_tracking_error_deg.to_radians(),
             record_every: self.timeseries_every,
+            sensing: None,
+            delay_ticks: 0,
         })
     }
 

@@ -261,6 +261,19 @@ impl Model {
         Ok(())
     }
 
+    /// Sets the joint-level parameters of joint `j` without checking them:
+    /// for parameter *estimates*, which an adaptation law may drive negative
+    /// (as it may drive link estimates out of the consistent set). The
+    /// algorithms stay well defined; a negative armature can make the mass
+    /// matrix indefinite, which forward dynamics reports.
+    ///
+    /// # Panics
+    /// If `j` is out of range.
+    #[inline]
+    pub fn set_joint_params_unchecked(&mut self, j: usize, params: JointParams) {
+        self.joint_params[j] = params;
+    }
+
     /// The index of the joint with this name.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
