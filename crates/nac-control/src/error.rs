@@ -10,6 +10,9 @@ pub enum ControlError {
     /// A dynamics call failed (wrong lengths, or a singular plant).
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// Trials that cannot share a batch (structure or lanes).
+    #[error(transparent)]
+    Batch(#[from] nac_multibody::batch::BatchError),
     /// Adaptive computed torque needs `M(q, Phi_hat)^-1`, and the estimated
     /// mass matrix is not positive-definite.
     #[error(

@@ -28,6 +28,7 @@
 //! that its vector form is exactly `dPhi/dt = -(1/gamma) G(Phi)^-1 b`.
 
 mod adaptation;
+mod batch;
 mod controller;
 mod error;
 mod least_squares;
@@ -40,6 +41,7 @@ mod simulate;
 mod trajectory;
 
 pub use adaptation::{Adaptation, AdaptationLaw, JointParamSelection};
+pub use batch::{BatchPlant, simulate_batch};
 pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
 pub use error::ControlError;
 pub use least_squares::{LeastSquaresFit, fit_least_squares};

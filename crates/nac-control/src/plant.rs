@@ -280,6 +280,19 @@ impl Plant {
         Ok(())
     }
 
+    /// Sets the state without touching the last step's acceleration (the
+    /// batched simulator mirrors a lane's state here at every control tick).
+    pub(crate) fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.q.copy_from_slice(q);
+        self.qd.copy_from_slice(qd);
+    }
+
+    /// Whether the true model has joint friction (then every evaluation of
+    /// the dynamics subtracts the friction torque).
+    pub(crate) fn has_friction(&self) -> bool {
+        self.has_friction
+    }
+
     /// Joint positions.
     pub fn q(&self) -> &[f64] {
         &self.q

@@ -7,6 +7,7 @@ use crate::controller::{AdaptiveController, ControlLaw};
 use crate::plant::{Integrator, Plant};
 use crate::sensing::{Sensing, Sensor};
 use crate::trajectory::{Desired, Reference};
+use nac_multibody::DynamicsError;
 use std::time::Instant;
 
 /// Rates, integrator, divergence bound and recording of a simulation.
@@ -182,8 +183,31 @@ pub fn simulate(
     config: &SimConfig,
 ) -> Result<SimOutcome, ControlError> {
     let start = Instant::now();
-    let n = plant.model().nv();
-    reference.validate(n)?;
+    let mut run = Episode::new(plant, controller, reference, config)?;
+    for k in 0..run.ticks {
+        if !run.control_tick(k, plant, controller) {
+            break;
+        }
+        let mut failed = None;
+        for _ in 0..run.substeps {
+            if let Err(e) = plant.step(&run.held, run.dt_plant) {
+                failed = Some(e);
+                break;
+            }
+        }
+        if let Some(e) = failed {
+            run.plant_failed(k, &e);
+            break;
+        }
+    }
+    Ok(run.finish(plant, controller, start.elapsed().as_secs_f64()))
+}
+
+/// The rates of a run: plant steps per control tick and their length.
+///
+/// # Errors
+/// As [`simulate`].
+pub(crate) fn substeps(config: &SimConfig) -> Result<(usize, f64), ControlError> {
     let bad = |what, value, why| Err(ControlError::InvalidSetting { what, value, why });
     if !(config.control_rate.is_finite() && config.control_rate > 0.0) {
         return bad("control rate", config.control_rate, "must be finite and positive");
@@ -196,78 +220,152 @@ pub fn simulate(
     if (ratio - substeps as f64).abs() > 1e-9 * ratio {
         return bad("plant rate", config.plant_rate, "must be an integer multiple of the control rate");
     }
-    if config.record_every == Some(0) {
-        return bad("record_every", 0.0, "must be at least 1");
-    }
-    let dt_control_check = 1.0 / config.control_rate;
-    let mut sensor = match &config.sensing {
-        Some(s) => Some(Sensor::new(n, s, dt_control_check)?),
-        None => None,
-    };
     let dt_control = 1.0 / config.control_rate;
-    let dt_plant = dt_control / substeps as f64;
-    let ticks = (reference.duration() / dt_control).round() as usize;
-    let needs_acceleration = matches!(controller.law(), ControlLaw::ComputedTorque(_));
-    let n_adapted = controller.adaptation().links().count();
+    Ok((substeps, dt_control / substeps as f64))
+}
 
-    let mut desired = Desired::zeros(n);
-    reference.eval(0.0, &mut desired);
-    plant.reset(&desired.q, &desired.qd)?;
+/// One closed-loop run without its plant steps: the checks, measurement,
+/// control tick, delay, saturation and metrics of every control tick, and
+/// the outcome at the end. [`simulate`] steps a scalar [`Plant`] between
+/// ticks; [`crate::simulate_batch`] steps a batch of them in lockstep, so
+/// both run exactly this code at the control ticks.
+pub(crate) struct Episode<'a> {
+    reference: &'a Reference,
+    config: &'a SimConfig,
+    n: usize,
+    /// Plant steps per control tick.
+    pub(crate) substeps: usize,
+    /// Length of a plant step (s).
+    pub(crate) dt_plant: f64,
+    /// Control ticks of the whole reference.
+    pub(crate) ticks: usize,
+    needs_acceleration: bool,
+    sensor: Option<Sensor>,
+    desired: Desired,
+    round_sum: Vec<f64>,
+    round_count: Vec<usize>,
+    total_sum: f64,
+    total_count: usize,
+    inconsistent_ticks: usize,
+    max_torque: f64,
+    record: Option<Record>,
+    margins: Vec<f64>,
+    /// The torque the plant holds until the next control tick.
+    pub(crate) held: Vec<f64>,
+    qdd: Vec<f64>,
+    termination: Termination,
+    done_ticks: usize,
+    saturated_ticks: usize,
+    /// Torques computed but not yet applied (delay_ticks of them), oldest first.
+    queue: std::collections::VecDeque<Vec<f64>>,
+    measured_q: Vec<f64>,
+    measured_qd: Vec<f64>,
+}
 
-    let n_rounds = reference.n_rounds();
-    let mut round_sum = vec![0.0; n_rounds];
-    let mut round_count = vec![0usize; n_rounds];
-    let (mut total_sum, mut total_count) = (0.0, 0usize);
-    let mut inconsistent_ticks = 0usize;
-    let mut max_torque: f64 = 0.0;
-    let mut record = config.record_every.map(|every| {
-        let cap = ticks / every + 1;
-        Record {
-            n,
-            n_adapted,
-            t: Vec::with_capacity(cap),
-            q: Vec::with_capacity(cap * n),
-            qd: Vec::with_capacity(cap * n),
-            qdd: Vec::with_capacity(cap * n),
-            q_desired: Vec::with_capacity(cap * n),
-            torque: Vec::with_capacity(cap * n),
-            rms_inst_deg: Vec::with_capacity(cap),
-            consistency: Vec::with_capacity(cap * n_adapted),
-            divergence: Vec::with_capacity(cap),
-            param_error: Vec::with_capacity(cap),
+impl<'a> Episode<'a> {
+    /// Checks the settings and puts the plant at rest on the trajectory
+    /// (`q = q_d(0)`, `qd = qd_d(0)`).
+    pub(crate) fn new(
+        plant: &mut Plant,
+        controller: &AdaptiveController,
+        reference: &'a Reference,
+        config: &'a SimConfig,
+    ) -> Result<Self, ControlError> {
+        let n = plant.model().nv();
+        reference.validate(n)?;
+        let (substeps, dt_plant) = substeps(config)?;
+        if config.record_every == Some(0) {
+            return Err(ControlError::InvalidSetting { what: "record_every", value: 0.0, why: "must be at least 1" });
         }
-    });
-    let mut margins = vec![0.0; n_adapted];
-    let mut held = vec![0.0; n];
-    let mut qdd = vec![0.0; n];
-    let mut termination = Termination::Completed;
-    let mut done_ticks = 0;
-    let mut saturated_ticks = 0usize;
-    // Torques computed but not yet applied (delay_ticks of them), oldest first.
-    let mut queue: std::collections::VecDeque<Vec<f64>> =
-        std::collections::VecDeque::with_capacity(config.delay_ticks + 1);
-    let mut measured_q = vec![0.0; n];
-    let mut measured_qd = vec![0.0; n];
+        let dt_control = 1.0 / config.control_rate;
+        let sensor = match &config.sensing {
+            Some(s) => Some(Sensor::new(n, s, dt_control)?),
+            None => None,
+        };
+        let ticks = (reference.duration() / dt_control).round() as usize;
+        let needs_acceleration = matches!(controller.law(), ControlLaw::ComputedTorque(_));
+        let n_adapted = controller.adaptation().links().count();
 
-    for k in 0..ticks {
-        // k / rate rather than k * dt: exact for whole milliseconds at 1 kHz.
-        let t = k as f64 / config.control_rate;
-        reference.eval(t, &mut desired);
+        let mut desired = Desired::zeros(n);
+        reference.eval(0.0, &mut desired);
+        plant.reset(&desired.q, &desired.qd)?;
+
+        let n_rounds = reference.n_rounds();
+        let record = config.record_every.map(|every| {
+            let cap = ticks / every + 1;
+            Record {
+                n,
+                n_adapted,
+                t: Vec::with_capacity(cap),
+                q: Vec::with_capacity(cap * n),
+                qd: Vec::with_capacity(cap * n),
+                qdd: Vec::with_capacity(cap * n),
+                q_desired: Vec::with_capacity(cap * n),
+                torque: Vec::with_capacity(cap * n),
+                rms_inst_deg: Vec::with_capacity(cap),
+                consistency: Vec::with_capacity(cap * n_adapted),
+                divergence: Vec::with_capacity(cap),
+                param_error: Vec::with_capacity(cap),
+            }
+        });
+        Ok(Self {
+            reference,
+            config,
+            n,
+            substeps,
+            dt_plant,
+            ticks,
+            needs_acceleration,
+            sensor,
+            desired,
+            round_sum: vec![0.0; n_rounds],
+            round_count: vec![0; n_rounds],
+            total_sum: 0.0,
+            total_count: 0,
+            inconsistent_ticks: 0,
+            max_torque: 0.0,
+            record,
+            margins: vec![0.0; n_adapted],
+            held: vec![0.0; n],
+            qdd: vec![0.0; n],
+            termination: Termination::Completed,
+            done_ticks: 0,
+            saturated_ticks: 0,
+            queue: std::collections::VecDeque::with_capacity(config.delay_ticks + 1),
+            measured_q: vec![0.0; n],
+            measured_qd: vec![0.0; n],
+        })
+    }
+
+    /// The time of control tick `k`: `k / rate` rather than `k * dt`, exact
+    /// for whole milliseconds at 1 kHz.
+    fn time(&self, k: usize) -> f64 {
+        k as f64 / self.config.control_rate
+    }
+
+    /// Control tick `k` on the plant's current state. Returns whether the
+    /// run goes on (then the plant is to hold [`Episode::held`] for the
+    /// next `substeps` steps); otherwise the termination is set.
+    pub(crate) fn control_tick(&mut self, k: usize, plant: &mut Plant, controller: &mut AdaptiveController) -> bool {
+        let n = self.n;
+        let config = self.config;
+        let t = self.time(k);
+        self.reference.eval(t, &mut self.desired);
         let (q, qd) = (plant.q(), plant.qd());
         // Divergence checks on the state and the tracking error.
         let mut err2 = 0.0;
         let mut worst: f64 = 0.0;
         for i in 0..n {
-            let e = q[i] - desired.q[i];
+            let e = q[i] - self.desired.q[i];
             err2 += e * e;
             worst = worst.max(e.abs());
         }
         if !err2.is_finite() || !qd.iter().all(|x| x.is_finite()) {
-            termination = Termination::Diverged { t, reason: "the plant state is not finite".into() };
-            break;
+            self.termination = Termination::Diverged { t, reason: "the plant state is not finite".into() };
+            return false;
         }
         if worst > config.max_tracking_error {
-            termination = Termination::Diverged {
+            self.termination = Termination::Diverged {
                 t,
                 reason: format!(
                     "tracking error {:.1} deg exceeds the bound {:.1} deg",
@@ -275,13 +373,13 @@ pub fn simulate(
                     config.max_tracking_error.to_degrees()
                 ),
             };
-            break;
+            return false;
         }
         // The estimate this tick uses, before the tick adapts it.
         let inconsistent = !controller.adaptation().all_consistent();
         let recording = config.record_every.is_some_and(|every| k % every == 0);
         let (divergence, param_error) = if recording {
-            controller.adaptation().consistency_margins(&mut margins);
+            controller.adaptation().consistency_margins(&mut self.margins);
             (
                 controller.adaptation().divergence_to(plant.model()),
                 controller.adaptation().param_error_norm(plant.model()),
@@ -289,106 +387,106 @@ pub fn simulate(
         } else {
             (0.0, 0.0)
         };
-        if needs_acceleration {
-            match plant.acceleration(&held) {
-                Ok(a) => qdd.copy_from_slice(a),
+        if self.needs_acceleration {
+            match plant.acceleration(&self.held) {
+                Ok(a) => self.qdd.copy_from_slice(a),
                 Err(e) => {
-                    termination = Termination::Diverged { t, reason: format!("plant: {e}") };
-                    break;
+                    self.termination = Termination::Diverged { t, reason: format!("plant: {e}") };
+                    return false;
                 }
             }
         }
-        let (q, qd) = match sensor.as_mut() {
+        let (q, qd) = match self.sensor.as_mut() {
             Some(s) => {
                 let (mq, mqd) = s.measure(plant.q(), plant.qd());
-                measured_q.copy_from_slice(mq);
-                measured_qd.copy_from_slice(mqd);
-                (&measured_q[..], &measured_qd[..])
+                self.measured_q.copy_from_slice(mq);
+                self.measured_qd.copy_from_slice(mqd);
+                (&self.measured_q[..], &self.measured_qd[..])
             }
             None => (plant.q(), plant.qd()),
         };
-        match controller.tick(q, qd, &qdd, &desired) {
+        match controller.tick(q, qd, &self.qdd, &self.desired) {
             Ok(u) => {
                 if config.delay_ticks == 0 {
-                    held.copy_from_slice(u);
+                    self.held.copy_from_slice(u);
                 } else {
                     if k == 0 {
                         // The torque held before the start, for the first delay_ticks ticks.
-                        held.copy_from_slice(u);
+                        self.held.copy_from_slice(u);
                         for _ in 0..config.delay_ticks {
-                            queue.push_back(u.to_vec());
+                            self.queue.push_back(u.to_vec());
                         }
                     }
-                    let mut slot = queue.pop_front().expect("the queue holds delay_ticks torques");
-                    held.copy_from_slice(&slot);
+                    let mut slot = self.queue.pop_front().expect("the queue holds delay_ticks torques");
+                    self.held.copy_from_slice(&slot);
                     slot.copy_from_slice(u);
-                    queue.push_back(slot);
+                    self.queue.push_back(slot);
                 }
             }
             Err(e) => {
-                termination = Termination::Diverged { t, reason: format!("controller: {e}") };
-                break;
+                self.termination = Termination::Diverged { t, reason: format!("controller: {e}") };
+                return false;
             }
         }
-        max_torque = held.iter().fold(max_torque, |m, u| m.max(u.abs()));
-        saturated_ticks += usize::from(plant.saturate(&mut held));
+        self.max_torque = self.held.iter().fold(self.max_torque, |m, u| m.max(u.abs()));
+        self.saturated_ticks += usize::from(plant.saturate(&mut self.held));
         // The tick succeeded: it counts.
-        inconsistent_ticks += usize::from(inconsistent);
+        self.inconsistent_ticks += usize::from(inconsistent);
         let deg2 = err2 * (180.0 / std::f64::consts::PI).powi(2);
-        let round = reference.round_at(t);
-        round_sum[round] += deg2;
-        round_count[round] += n;
-        total_sum += deg2;
-        total_count += n;
-        if let Some(rec) = record.as_mut().filter(|_| recording) {
+        let round = self.reference.round_at(t);
+        self.round_sum[round] += deg2;
+        self.round_count[round] += n;
+        self.total_sum += deg2;
+        self.total_count += n;
+        if let Some(rec) = self.record.as_mut().filter(|_| recording) {
             rec.t.push(t);
             rec.q.extend_from_slice(plant.q());
             rec.qd.extend_from_slice(plant.qd());
-            match plant.acceleration(&held) {
+            match plant.acceleration(&self.held) {
                 Ok(a) => rec.qdd.extend_from_slice(a),
                 Err(_) => rec.qdd.extend(std::iter::repeat_n(f64::NAN, n)),
             }
-            rec.q_desired.extend_from_slice(&desired.q);
-            rec.torque.extend_from_slice(&held);
+            rec.q_desired.extend_from_slice(&self.desired.q);
+            rec.torque.extend_from_slice(&self.held);
             rec.rms_inst_deg.push((deg2 / n as f64).sqrt());
-            rec.consistency.extend_from_slice(&margins);
+            rec.consistency.extend_from_slice(&self.margins);
             rec.divergence.push(divergence);
             rec.param_error.push(param_error);
         }
-        done_ticks = k + 1;
-        let mut failed = None;
-        for _ in 0..substeps {
-            if let Err(e) = plant.step(&held, dt_plant) {
-                failed = Some(e);
-                break;
-            }
-        }
-        if let Some(e) = failed {
-            termination = Termination::Diverged { t, reason: format!("plant: {e}") };
-            break;
-        }
+        self.done_ticks = k + 1;
+        true
     }
 
-    let rms = |sum: f64, count: usize| if count == 0 { 0.0 } else { (sum / count as f64).sqrt() };
-    let rounds: Vec<RoundMetrics> = (0..n_rounds)
-        .filter(|&r| round_count[r] > 0)
-        .map(|r| RoundMetrics {
-            round: r + 1,
-            amplitude: reference.round_amplitude(r),
-            rms_deg: rms(round_sum[r], round_count[r]),
-        })
-        .collect();
-    let rms_last_round_deg = rounds.last().map_or(0.0, |r| r.rms_deg);
-    let metrics = Metrics {
-        rms_deg: rms(total_sum, total_count),
-        rms_last_round_deg,
-        frac_inconsistent: if done_ticks == 0 { 0.0 } else { inconsistent_ticks as f64 / done_ticks as f64 },
-        max_torque,
-        final_divergence: controller.adaptation().divergence_to(plant.model()),
-        final_param_error: controller.adaptation().param_error_norm(plant.model()),
-        ticks: done_ticks,
-        saturated_frac: if done_ticks == 0 { 0.0 } else { saturated_ticks as f64 / done_ticks as f64 },
-        min_joint_param: controller.adaptation().min_joint_param(),
-    };
-    Ok(SimOutcome { metrics, rounds, record, termination, wall_seconds: start.elapsed().as_secs_f64() })
+    /// The plant failed while stepping after control tick `k`.
+    pub(crate) fn plant_failed(&mut self, k: usize, e: &DynamicsError) {
+        self.termination = Termination::Diverged { t: self.time(k), reason: format!("plant: {e}") };
+    }
+
+    /// The outcome, with the final estimate's errors to the plant's model.
+    pub(crate) fn finish(self, plant: &Plant, controller: &AdaptiveController, wall_seconds: f64) -> SimOutcome {
+        let done_ticks = self.done_ticks;
+        let rms = |sum: f64, count: usize| if count == 0 { 0.0 } else { (sum / count as f64).sqrt() };
+        let rounds: Vec<RoundMetrics> = (0..self.round_sum.len())
+            .filter(|&r| self.round_count[r] > 0)
+            .map(|r| RoundMetrics {
+                round: r + 1,
+                amplitude: self.reference.round_amplitude(r),
+                rms_deg: rms(self.round_sum[r], self.round_count[r]),
+            })
+            .collect();
+        let rms_last_round_deg = rounds.last().map_or(0.0, |r| r.rms_deg);
+        let frac = |count: usize| if done_ticks == 0 { 0.0 } else { count as f64 / done_ticks as f64 };
+        let metrics = Metrics {
+            rms_deg: rms(self.total_sum, self.total_count),
+            rms_last_round_deg,
+            frac_inconsistent: frac(self.inconsistent_ticks),
+            max_torque: self.max_torque,
+            final_divergence: controller.adaptation().divergence_to(plant.model()),
+            final_param_error: controller.adaptation().param_error_norm(plant.model()),
+            ticks: done_ticks,
+            saturated_frac: frac(self.saturated_ticks),
+            min_joint_param: controller.adaptation().min_joint_param(),
+        };
+        SimOutcome { metrics, rounds, record: self.record, termination: self.termination, wall_seconds }
+    }
 }

@@ -26,9 +26,8 @@ fn check<const K: usize>(base: &Model, rng: &mut ChaCha8Rng, rounds: usize) {
         let mut bd = BatchData::new(&batch);
         let inputs: Vec<[Vec<f64>; 3]> =
             (0..K).map(|_| [uniform_vec(rng, n, 3.0), uniform_vec(rng, n, 4.0), uniform_vec(rng, n, 20.0)]).collect();
-        let lanes = |k: usize| -> Vec<Lane<K>> {
-            (0..n).map(|i| Lane(std::array::from_fn(|l| inputs[l][k][i]))).collect()
-        };
+        let lanes =
+            |k: usize| -> Vec<Lane<K>> { (0..n).map(|i| Lane(std::array::from_fn(|l| inputs[l][k][i]))).collect() };
         let (q, qd, tau) = (lanes(0), lanes(1), lanes(2));
         let (qdd, failed) = aba_batch(&batch, &mut bd, &q, &qd, &tau).unwrap();
         let qdd = qdd.to_vec();

@@ -1,0 +1,345 @@
+//! `K` trials of one robot simulated in lockstep: a batched plant (one trial
+//! per SIMD lane) and the closed loop around it, with the controllers kept
+//! per trial.
+//!
+//! Lane `l` of [`BatchPlant::step`] is bit-identical to [`Plant::step`] of
+//! trial `l` (the batched ABA reproduces the scalar one's operations, see
+//! [`nac_multibody::batch`], and the integrators and friction here repeat
+//! the scalar plant's arithmetic lane by lane), and [`simulate_batch`] runs
+//! the scalar simulator's own control-tick code for every lane, so every
+//! trial's [`SimOutcome`] equals what [`simulate`](crate::simulate) gives it,
+//! whatever `K` and whatever the other lanes do.
+
+use crate::ControlError;
+use crate::controller::AdaptiveController;
+use crate::plant::{Integrator, Plant, PlantFriction};
+use crate::simulate::{Episode, SimConfig, SimOutcome, substeps};
+use crate::trajectory::Reference;
+use nac_multibody::DynamicsError;
+use nac_multibody::batch::{BatchData, BatchModel, Lane, LaneMask, aba_batch};
+use std::time::Instant;
+
+/// The true robots of `K` trials: one mechanism, each lane with its own
+/// inertial and joint parameters (payload, armature, friction) and state,
+/// stepped together. States are stored structure-of-arrays: `q[j].0[l]` is
+/// joint `j` of lane `l`. Steps allocate nothing.
+///
+/// Supports everything [`Plant::step`] does: both integrators, armature,
+/// and the plant's friction law per lane. (Torque saturation acts on the
+/// torque before it reaches the plant, at the control tick, and stays with
+/// the per-trial [`Plant`]s in [`simulate_batch`].)
+#[derive(Debug)]
+pub struct BatchPlant<const K: usize> {
+    model: BatchModel<K>,
+    data: BatchData<K>,
+    integrator: Integrator,
+    friction: [PlantFriction; K],
+    has_friction: [bool; K],
+    fv: Vec<Lane<K>>,
+    fc: Vec<Lane<K>>,
+    lanes: usize,
+    q: Vec<Lane<K>>,
+    qd: Vec<Lane<K>>,
+    tau: Vec<Lane<K>>,
+    net: Vec<Lane<K>>,
+    k_q: [Vec<Lane<K>>; 4],
+    k_v: [Vec<Lane<K>>; 4],
+    q_tmp: Vec<Lane<K>>,
+    v_tmp: Vec<Lane<K>>,
+    errors: [Option<DynamicsError>; K],
+}
+
+impl<const K: usize> BatchPlant<K> {
+    /// The batch of the plants `plants` (1 to `K`, one robot structure, one
+    /// integrator), each lane starting from its plant's state and friction
+    /// law; lanes past `plants.len()` are unused copies of the first.
+    ///
+    /// # Errors
+    /// [`ControlError::Batch`] if the plants do not fit one batch;
+    /// [`ControlError::InvalidSetting`] if their integrators differ.
+    pub fn new(plants: &[&Plant]) -> Result<Self, ControlError> {
+        let models: Vec<_> = plants.iter().map(|p| p.model().clone()).collect();
+        let model = BatchModel::<K>::new(&models)?;
+        let integrator = plants[0].integrator();
+        if plants.iter().any(|p| p.integrator() != integrator) {
+            return Err(ControlError::InvalidSetting {
+                what: "integrators of a batch",
+                value: plants.len() as f64,
+                why: "the trials of one batch must use the same integrator",
+            });
+        }
+        let n = model.nv();
+        let z = || vec![Lane::splat(0.0); n];
+        let mut out = Self {
+            data: BatchData::new(&model),
+            model,
+            integrator,
+            friction: [PlantFriction::default(); K],
+            has_friction: [false; K],
+            fv: z(),
+            fc: z(),
+            lanes: plants.len(),
+            q: z(),
+            qd: z(),
+            tau: z(),
+            net: z(),
+            k_q: [z(), z(), z(), z()],
+            k_v: [z(), z(), z(), z()],
+            q_tmp: z(),
+            v_tmp: z(),
+            errors: std::array::from_fn(|_| None),
+        };
+        for (l, p) in plants.iter().enumerate() {
+            out.friction[l] = *p.friction();
+            out.has_friction[l] = p.has_friction();
+            for j in 0..n {
+                let jp = p.model().joint_params(j);
+                out.fv[j].0[l] = jp.viscous;
+                out.fc[j].0[l] = jp.coulomb;
+            }
+            out.set_state(l, p.q(), p.qd());
+        }
+        Ok(out)
+    }
+
+    /// Lanes in use (the number of plants given to [`BatchPlant::new`]).
+    pub fn lanes(&self) -> usize {
+        self.lanes
+    }
+
+    /// Number of joints.
+    pub fn nv(&self) -> usize {
+        self.model.nv()
+    }
+
+    /// The integrator.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// Sets lane `l`'s state (lengths must be `nv`).
+    pub fn set_state(&mut self, l: usize, q: &[f64], qd: &[f64]) {
+        for j in 0..self.nv() {
+            self.q[j].0[l] = q[j];
+            self.qd[j].0[l] = qd[j];
+        }
+    }
+
+    /// Lane `l`'s state, into `q` and `qd`.
+    pub fn state(&self, l: usize, q: &mut [f64], qd: &mut [f64]) {
+        for j in 0..self.nv() {
+            q[j] = self.q[j].0[l];
+            qd[j] = self.qd[j].0[l];
+        }
+    }
+
+    /// Sets the torque lane `l` holds over the next steps.
+    pub fn set_torque(&mut self, l: usize, u: &[f64]) {
+        for j in 0..self.nv() {
+            self.tau[j].0[l] = u[j];
+        }
+    }
+
+    /// Takes lane `l` out of the computation's way: state and torque zero.
+    /// The lane is still computed (lanes cannot be skipped), on values that
+    /// cannot overflow, and whatever it then computes never reaches the
+    /// other lanes.
+    pub fn freeze(&mut self, l: usize) {
+        for j in 0..self.nv() {
+            self.q[j].0[l] = 0.0;
+            self.qd[j].0[l] = 0.0;
+            self.tau[j].0[l] = 0.0;
+        }
+    }
+
+    /// The error [`Plant::step`] would have returned for lane `l` in the
+    /// last [`BatchPlant::step`], if any.
+    pub fn lane_error(&self, l: usize) -> Option<&DynamicsError> {
+        self.errors.get(l).and_then(Option::as_ref)
+    }
+
+    /// `FD(q, qd, u - tau_f(qd))` at the state or the RK4 stage state, lane
+    /// by lane as `Plant::forward`; failures are recorded per lane (the
+    /// first of the step).
+    fn forward(&mut self, tmp: bool, failed: &mut LaneMask) {
+        let n = self.nv();
+        let (q, qd) = if tmp { (&self.q_tmp, &self.v_tmp) } else { (&self.q, &self.qd) };
+        let any_friction = self.has_friction.iter().any(|&f| f);
+        if any_friction {
+            for j in 0..n {
+                for l in 0..K {
+                    let u = self.tau[j].0[l];
+                    self.net[j].0[l] = if self.has_friction[l] {
+                        u - self.friction[l].torque(self.fv[j].0[l], self.fc[j].0[l], qd[j].0[l])
+                    } else {
+                        u
+                    };
+                }
+            }
+        }
+        let tau = if any_friction { &self.net } else { &self.tau };
+        let (_, bad) = aba_batch(&self.model, &mut self.data, q, qd, tau).expect("batch buffers sized for the model");
+        if !bad.is_empty() {
+            for l in 0..K {
+                if bad.contains(l) && !failed.contains(l) {
+                    self.errors[l] = self.data.lane_error(l);
+                    *failed = failed.with(l);
+                }
+            }
+        }
+    }
+
+    /// Advances every lane by `dt` with its torque held, as [`Plant::step`]
+    /// does for one trial. Returns the lanes whose dynamics failed (their
+    /// errors in [`BatchPlant::lane_error`]); their states are then
+    /// meaningless, the other lanes' are exact.
+    pub fn step(&mut self, dt: f64) -> LaneMask {
+        let n = self.nv();
+        let mut failed = LaneMask::NONE;
+        for e in &mut self.errors {
+            *e = None;
+        }
+        let dt_l = Lane::splat(dt);
+        match self.integrator {
+            Integrator::SemiImplicitEuler => {
+                self.forward(false, &mut failed);
+                let qdd = self.data.qdd();
+                for i in 0..n {
+                    self.qd[i] = self.qd[i] + dt_l * qdd[i];
+                    self.q[i] = self.q[i] + dt_l * self.qd[i];
+                }
+            }
+            Integrator::Rk4 => {
+                let half = Lane::splat(0.5 * dt);
+                for stage in 0..4 {
+                    if stage > 0 {
+                        let s = if stage == 3 { dt_l } else { half };
+                        for i in 0..n {
+                            self.q_tmp[i] = self.q[i] + s * self.k_q[stage - 1][i];
+                            self.v_tmp[i] = self.qd[i] + s * self.k_v[stage - 1][i];
+                        }
+                    }
+                    self.forward(stage > 0, &mut failed);
+                    self.k_v[stage].copy_from_slice(self.data.qdd());
+                    let vs = if stage == 0 { &self.qd } else { &self.v_tmp };
+                    self.k_q[stage].copy_from_slice(vs);
+                }
+                let w = Lane::splat(dt / 6.0);
+                let two = Lane::splat(2.0);
+                for i in 0..n {
+                    let (kq, kv) = (&self.k_q, &self.k_v);
+                    self.q[i] = self.q[i] + w * (kq[0][i] + two * kq[1][i] + two * kq[2][i] + kq[3][i]);
+                    self.qd[i] = self.qd[i] + w * (kv[0][i] + two * kv[1][i] + two * kv[2][i] + kv[3][i]);
+                }
+            }
+        }
+        failed
+    }
+}
+
+/// Runs the closed loops of up to `K` trials together: trial `l` is
+/// `plants[l]`, `controllers[l]`, `references[l]` and `configs[l]`, exactly
+/// as [`simulate`](crate::simulate) would run it alone, and its outcome is
+/// identical to that of `simulate` (every number, bit for bit).
+///
+/// At each control tick every running trial's own control-tick code runs
+/// on its lane's state (checks, measurement, controller, delay,
+/// saturation, metrics); then the batched plant takes the plant steps of
+/// all lanes at once. A trial that diverges, fails or reaches the end of its
+/// reference drops out (its lane is frozen) while the others go on.
+///
+/// The trials may differ in their true parameters, controllers, references,
+/// sensing, delay, torque limits and divergence bound, but must share the
+/// robot's structure, the integrator and the plant and control rates.
+/// Each outcome's `wall_seconds` is the batch's wall time divided by the
+/// number of trials.
+///
+/// # Errors
+/// As [`simulate`](crate::simulate) for any trial's settings;
+/// [`ControlError::Batch`] or [`ControlError::InvalidSetting`] if the trials
+/// cannot share a batch (more than `K`, none, another structure, another
+/// integrator or rate) or the slices' lengths differ.
+pub fn simulate_batch<const K: usize>(
+    plants: &mut [Plant],
+    controllers: &mut [AdaptiveController],
+    references: &[Reference],
+    configs: &[SimConfig],
+) -> Result<Vec<SimOutcome>, ControlError> {
+    let start = Instant::now();
+    let lanes = plants.len();
+    if controllers.len() != lanes || references.len() != lanes || configs.len() != lanes {
+        return Err(ControlError::InvalidSetting {
+            what: "batch: trials given",
+            value: lanes as f64,
+            why: "there must be as many controllers, references and configurations as plants",
+        });
+    }
+    if lanes == 0 {
+        return Ok(Vec::new());
+    }
+    let rates = substeps(&configs[0])?;
+    for c in configs {
+        if substeps(c)? != rates || c.integrator != configs[0].integrator {
+            return Err(ControlError::InvalidSetting {
+                what: "batch: plant rate",
+                value: c.plant_rate,
+                why: "the trials of one batch must share the plant and control rates and the integrator",
+            });
+        }
+    }
+    let mut runs = Vec::with_capacity(lanes);
+    for l in 0..lanes {
+        runs.push(Episode::new(&mut plants[l], &controllers[l], &references[l], &configs[l])?);
+    }
+    let refs: Vec<&Plant> = plants.iter().collect();
+    let mut batch = BatchPlant::<K>::new(&refs)?;
+    let (substeps, dt_plant) = rates;
+    let n = batch.nv();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut running: Vec<bool> = vec![true; lanes];
+    for l in lanes..K {
+        batch.freeze(l);
+    }
+    let max_ticks = runs.iter().map(|r| r.ticks).max().unwrap_or(0);
+    for k in 0..max_ticks {
+        for l in 0..lanes {
+            if !running[l] {
+                continue;
+            }
+            let go_on = k < runs[l].ticks && {
+                batch.state(l, &mut q, &mut qd);
+                plants[l].set_state(&q, &qd);
+                runs[l].control_tick(k, &mut plants[l], &mut controllers[l])
+            };
+            if go_on {
+                batch.set_torque(l, &runs[l].held);
+            } else {
+                running[l] = false;
+                batch.freeze(l);
+            }
+        }
+        if !running.iter().any(|&r| r) {
+            break;
+        }
+        for _ in 0..substeps {
+            let failed = batch.step(dt_plant);
+            if failed.is_empty() {
+                continue;
+            }
+            for l in 0..lanes {
+                if running[l] && failed.contains(l) {
+                    let e = batch.lane_error(l).cloned().expect("a failed lane has its error");
+                    runs[l].plant_failed(k, &e);
+                    running[l] = false;
+                }
+            }
+            for l in 0..lanes {
+                if !running[l] {
+                    batch.freeze(l);
+                }
+            }
+        }
+    }
+    let wall = start.elapsed().as_secs_f64() / lanes as f64;
+    Ok(runs.into_iter().enumerate().map(|(l, run)| run.finish(&plants[l], &controllers[l], wall)).collect())
+}

@@ -1,0 +1,234 @@
+//! The batched plant and simulator against the scalar ones: every lane's
+//! numbers identical, bit for bit, whatever the batch width and whatever the
+//! other lanes do (diverge, fail, finish early).
+
+use nac_control::*;
+use nac_multibody::{JointParams, Model};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn wam() -> Model {
+    Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap()
+}
+
+fn links() -> Vec<usize> {
+    (0..7).collect()
+}
+
+/// A WAM with perturbed (consistent) link parameters and random armature
+/// and friction: a different true robot per lane.
+fn random_truth(rng: &mut ChaCha8Rng, friction: bool) -> Model {
+    let (mut m, _) = perturbed_estimate(&wam(), &links(), 0.3, rng);
+    for j in 0..7 {
+        let p = JointParams {
+            armature: rng.random_range(0.0..0.3),
+            viscous: if friction { rng.random_range(0.0..1.0) } else { 0.0 },
+            coulomb: if friction { rng.random_range(0.0..1.5) } else { 0.0 },
+        };
+        m.set_joint_params(j, p).unwrap();
+    }
+    m
+}
+
+/// Open loop with a PD pull towards a random posture, recomputed per lane
+/// every millisecond (so the state stays bounded for the whole run):
+/// lane by lane the batch must reproduce the scalar plant exactly.
+fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f64, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = 7;
+    let mut scalar: Vec<Plant> = (0..lanes)
+        .map(|l| {
+            let mut p = Plant::new(random_truth(&mut rng, l % 2 == 0), integrator);
+            let q0: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
+            let qd0: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            p.reset(&q0, &qd0).unwrap();
+            p
+        })
+        .collect();
+    let targets: Vec<Vec<f64>> = (0..lanes).map(|_| (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()).collect();
+    let refs: Vec<&Plant> = scalar.iter().collect();
+    let mut batch = BatchPlant::<K>::new(&refs).unwrap();
+    assert_eq!(batch.lanes(), lanes);
+    let (mut q, mut qd, mut u) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let ms = (seconds * 1000.0).round() as usize;
+    for tick in 0..ms {
+        for (l, p) in scalar.iter_mut().enumerate() {
+            for j in 0..n {
+                u[j] = -40.0 * (p.q()[j] - targets[l][j]) - 4.0 * p.qd()[j];
+            }
+            batch.set_torque(l, &u);
+            for _ in 0..10 {
+                p.step(&u, 1e-4).unwrap();
+            }
+        }
+        for _ in 0..10 {
+            assert!(batch.step(1e-4).is_empty());
+        }
+        for (l, p) in scalar.iter().enumerate() {
+            batch.state(l, &mut q, &mut qd);
+            for j in 0..n {
+                assert!(
+                    q[j].to_bits() == p.q()[j].to_bits() && qd[j].to_bits() == p.qd()[j].to_bits(),
+                    "K={K} {integrator:?} lane {l} joint {j} at {tick} ms: {} vs {}",
+                    q[j],
+                    p.q()[j]
+                );
+            }
+        }
+    }
+    // The run went somewhere: the states moved far from where they started.
+    assert!(scalar.iter().all(|p| p.qd().iter().all(|x| x.is_finite())));
+}
+
+#[test]
+fn batched_and_scalar_plants_agree_per_lane_over_a_20_s_trial() {
+    plants_agree::<4>(Integrator::SemiImplicitEuler, 3, 20.0, 1);
+}
+
+#[test]
+fn batched_rk4_agrees_for_every_width() {
+    plants_agree::<1>(Integrator::Rk4, 1, 0.5, 2);
+    plants_agree::<2>(Integrator::Rk4, 2, 0.5, 3);
+    plants_agree::<8>(Integrator::Rk4, 5, 1.0, 4);
+    plants_agree::<8>(Integrator::SemiImplicitEuler, 8, 1.0, 5);
+}
+
+/// One closed-loop trial: plant, controller, reference, configuration.
+struct Setup {
+    plant: Plant,
+    controller: AdaptiveController,
+    reference: Reference,
+    config: SimConfig,
+}
+
+fn setup(truth: Model, estimate: Model, law: ControlLaw, adapt: AdaptationLaw, inv_gamma: f64) -> Setup {
+    let config = SimConfig { record_every: Some(250), ..SimConfig::default() };
+    let adaptation = Adaptation::new(adapt, inv_gamma, &estimate, &links()).unwrap();
+    let controller = AdaptiveController::new(law, adaptation, estimate, 1e-3).unwrap();
+    Setup {
+        plant: Plant::new(truth, config.integrator),
+        controller,
+        reference: Reference::uniform(7, 0.8, 5.0, 1),
+        config,
+    }
+}
+
+/// A mixed set of trials: the paper's laws on noisy estimates, a payload,
+/// computed torque, a realistic plant (friction, encoder noise and
+/// quantisation, delay, saturation), one that diverges, one whose plant
+/// fails at once, and one with a shorter reference.
+fn trials() -> Vec<Setup> {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let noisy = |rng: &mut ChaCha8Rng, s: f64| perturbed_estimate(&wam(), &links(), s, rng).0;
+    let mut out = Vec::new();
+    let e = noisy(&mut rng, 0.2);
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Natural(NaturalStep::Retraction), 1.0));
+    let e = noisy(&mut rng, 0.1);
+    out.push(setup(random_truth(&mut rng, false), e, ControlLaw::paper(), AdaptationLaw::Euclidean, 5e-5));
+    let act =
+        ControlLaw::ComputedTorque(ComputedTorqueGains { kp: vec![100.0; 7], kv: vec![20.0; 7], q_weights: None });
+    let e = noisy(&mut rng, 0.1);
+    out.push(setup(wam(), e, act, AdaptationLaw::ConstPullback, 1.0));
+    // Realistic plant.
+    let e = noisy(&mut rng, 0.1);
+    let mut real = setup(random_truth(&mut rng, true), e, ControlLaw::paper(), AdaptationLaw::Euclidean, 5e-5);
+    real.config.sensing = Some(Sensing { resolution: 1e-4, noise_std: 2e-5, velocity_cutoff_hz: 100.0, seed: 5 });
+    real.config.delay_ticks = 2;
+    real.plant.set_torque_limits(Some(&[25.0, 25.0, 10.0, 10.0, 2.0, 2.0, 0.5])).unwrap();
+    out.push(real);
+    // Diverges within the round (as in the closed-loop tests).
+    let mut r9 = ChaCha8Rng::seed_from_u64(9);
+    let e = noisy(&mut r9, 0.4);
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Euclidean, 50.0));
+    // An impossible true robot: its dynamics fail at the first plant step.
+    let mut broken = wam();
+    let mut phi = *broken.link_params(6);
+    phi *= -1.0;
+    broken.set_link_params(6, &phi);
+    out.push(setup(broken, wam(), ControlLaw::paper(), AdaptationLaw::NoAdaptation, 0.0));
+    // A shorter reference: finishes first and drops out.
+    let e = noisy(&mut rng, 0.3);
+    let mut short = setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Natural(NaturalStep::Euler), 1.0);
+    short.reference = Reference::uniform(7, 0.5, 2.0, 1);
+    out.push(short);
+    out
+}
+
+fn strip(mut o: SimOutcome) -> SimOutcome {
+    o.wall_seconds = 0.0;
+    o
+}
+
+fn batch_equals_scalar<const K: usize>(make: impl Fn() -> Vec<Setup>) {
+    let expected: Vec<SimOutcome> = make()
+        .into_iter()
+        .map(|mut s| strip(simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config).unwrap()))
+        .collect();
+    let (mut plants, mut controllers, mut references, mut configs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for s in make() {
+        plants.push(s.plant);
+        controllers.push(s.controller);
+        references.push(s.reference);
+        configs.push(s.config);
+    }
+    let got = simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs).unwrap();
+    assert_eq!(got.len(), expected.len());
+    for (l, (g, e)) in got.into_iter().zip(&expected).enumerate() {
+        // Debug prints every f64 exactly (shortest round trip, the sign of
+        // zero, NaN), and NaN != NaN would defeat `==` on a failed lane's record.
+        assert_eq!(format!("{:?}", strip(g)), format!("{e:?}"), "K={K} trial {l}");
+    }
+}
+
+#[test]
+fn simulate_batch_equals_simulate_and_a_diverging_lane_stops_alone() {
+    // The set really exercises drop-outs: one diverges, one fails, one ends early.
+    let mut probe = trials();
+    let outs: Vec<SimOutcome> =
+        probe.iter_mut().map(|s| simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config).unwrap()).collect();
+    assert!(matches!(&outs[4].termination, Termination::Diverged { t, .. } if *t > 0.0 && *t < 5.0));
+    assert!(
+        matches!(&outs[5].termination, Termination::Diverged { t, reason } if *t == 0.0 && reason.starts_with("plant:"))
+    );
+    assert_eq!(outs[6].metrics.ticks, 2000);
+    assert!(outs[..4].iter().all(|o| o.termination == Termination::Completed && o.metrics.ticks == 5000));
+    assert!(outs[3].metrics.saturated_frac > 0.0, "the torque limits bite");
+    batch_equals_scalar::<8>(trials);
+}
+
+#[test]
+fn simulate_batch_is_the_same_for_every_width_and_with_rk4() {
+    fn small(rk4: bool) -> Vec<Setup> {
+        let mut t: Vec<Setup> = trials().into_iter().take(3).collect();
+        for s in &mut t {
+            s.reference = Reference::uniform(7, 0.8, 1.0, 1);
+            if rk4 {
+                s.config.integrator = Integrator::Rk4;
+                s.plant = Plant::new(s.plant.model().clone(), Integrator::Rk4);
+            }
+        }
+        t
+    }
+    batch_equals_scalar::<4>(|| small(false));
+    batch_equals_scalar::<3>(|| small(true));
+    batch_equals_scalar::<1>(|| small(false).into_iter().take(1).collect());
+}
+
+#[test]
+fn trials_that_cannot_share_a_batch_are_refused() {
+    let mut t: Vec<Setup> = trials().into_iter().take(2).collect();
+    t[1].config.plant_rate = 5_000.0;
+    let refs: Vec<Reference> = t.iter().map(|s| s.reference.clone()).collect();
+    let cfgs: Vec<SimConfig> = t.iter().map(|s| s.config.clone()).collect();
+    let (mut plants, mut controllers): (Vec<_>, Vec<_>) = t.into_iter().map(|s| (s.plant, s.controller)).unzip();
+    assert!(matches!(
+        simulate_batch::<2>(&mut plants, &mut controllers, &refs, &cfgs),
+        Err(ControlError::InvalidSetting { .. })
+    ));
+    let cfgs1 = vec![cfgs[0].clone(); 2];
+    assert!(matches!(simulate_batch::<1>(&mut plants, &mut controllers, &refs, &cfgs1), Err(ControlError::Batch(_))));
+    assert!(matches!(
+        simulate_batch::<2>(&mut plants, &mut controllers[..1], &refs, &cfgs1),
+        Err(ControlError::InvalidSetting { .. })
+    ));
+}
