@@ -38,6 +38,14 @@ pub enum ExperimentError {
         /// The model error.
         source: nac_multibody::ModelError,
     },
+    /// An experiment with more trials than an index can count.
+    #[error("experiment `{experiment}` has too many trials to index ({detail} overflows a {bits}-bit count)", bits = usize::BITS)]
+    TooManyTrials {
+        /// The experiment.
+        experiment: String,
+        /// The factors whose product overflows.
+        detail: String,
+    },
     /// A trial could not be set up (controller or adaptation error).
     #[error("experiment `{experiment}`, trial {trial}: {message}")]
     Trial {

@@ -26,9 +26,9 @@ pub use output::{ROUNDS_HEADER, TIMESERIES_HEADER, TIMING_HEADER, TRIALS_EXTRA_C
 pub use realism::{
     FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
 };
-pub use runner::{RunOptions, RunReport, Shard, experiment_dir, merge, run};
+pub use runner::{BATCH_WIDTHS, DEFAULT_BATCH, RunOptions, RunReport, Shard, experiment_dir, merge, run};
 pub use spec::{Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectorySpec};
-pub use trial::{Trial, TrialOutput, draw_seed, enumerate, models, run_trial};
+pub use trial::{Trial, TrialOutput, TrialSpace, draw_seed, enumerate, models, run_batch, run_trial};
 
 /// Loads the robot of an experiment, resolving a relative path against
 /// `workspace_root`.

@@ -5,7 +5,7 @@ use crate::ExperimentError;
 use crate::error::io;
 use crate::output::{Table, Writer, filter_table, merge_tables, repair_and_read_trials, rows};
 use crate::spec::Experiment;
-use crate::trial::{Trial, TrialOutput, enumerate, run_trial};
+use crate::trial::{Trial, TrialOutput, TrialSpace, run_batch, run_trial};
 use nac_multibody::Model;
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -37,6 +37,16 @@ impl std::str::FromStr for Shard {
 }
 
 impl Shard {
+    /// How many of `total` trials this shard holds.
+    pub fn count(&self, total: usize) -> usize {
+        total / self.n + usize::from(total % self.n > self.k - 1)
+    }
+
+    /// The index of this shard's `pos`-th trial (`k - 1 + pos n`).
+    pub fn index(&self, pos: usize) -> usize {
+        self.k - 1 + pos * self.n
+    }
+
     /// Whether trial `index` belongs to this shard.
     pub fn contains(&self, index: usize) -> bool {
         index % self.n == self.k - 1
@@ -55,9 +65,36 @@ pub struct RunOptions {
     pub threads: usize,
     /// Run only this shard (into `<out>/shards/K-of-N/`).
     pub shard: Option<Shard>,
+    /// Trials stepped together on the batched plant, one per SIMD lane:
+    /// 1 (the scalar plant), 2, 4, 8 or 16; `None` for
+    /// [`DEFAULT_BATCH`]. The files are the same for every width.
+    pub batch: Option<usize>,
     /// Stop after writing this many new trials, dropping whatever else has
     /// been computed, as an interruption would (for tests of resume).
     pub max_new_trials: Option<usize>,
+}
+
+/// The batch width used when [`RunOptions::batch`] is `None` (chosen from
+/// the benchmarks in `docs/benchmarks.md`).
+pub const DEFAULT_BATCH: usize = 8;
+
+/// The batch widths the sweep is compiled for.
+pub const BATCH_WIDTHS: [usize; 5] = [1, 2, 4, 8, 16];
+
+/// Runs `trials` on a batch of `width` lanes.
+fn run_trials(
+    width: usize,
+    exp: &Experiment,
+    robot: &Model,
+    trials: &[Trial],
+) -> Vec<Result<TrialOutput, ExperimentError>> {
+    match width {
+        2 => run_batch::<2>(exp, robot, trials),
+        4 => run_batch::<4>(exp, robot, trials),
+        8 => run_batch::<8>(exp, robot, trials),
+        16 => run_batch::<16>(exp, robot, trials),
+        _ => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
+    }
 }
 
 /// What a run did.
@@ -107,21 +144,31 @@ pub fn run(
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     check_manifest(&dir, exp)?;
 
-    let trials: Vec<Trial> =
-        enumerate(exp)?.into_iter().filter(|t| options.shard.is_none_or(|s| s.contains(t.index))).collect();
+    let width = options.batch.unwrap_or(DEFAULT_BATCH);
+    if !BATCH_WIDTHS.contains(&width) {
+        return Err(ExperimentError::Invalid {
+            experiment: exp.name.clone(),
+            message: format!("batch width {width}: must be one of {BATCH_WIDTHS:?}"),
+        });
+    }
+    // This shard's trials, by position: computed from their index, never listed.
+    let space = TrialSpace::new(exp)?;
+    let shard = options.shard.unwrap_or(Shard { k: 1, n: 1 });
+    let total = shard.count(space.len());
+    let trial_at = |pos: usize| space.trial(shard.index(pos)).expect("positions below the count are trials");
     let tables: Vec<Table> =
         Table::ALL.into_iter().filter(|t| *t != Table::Timeseries || exp.timeseries_every.is_some()).collect();
 
     // Resume: the committed trials must be a prefix of this shard's order.
     let done = repair_and_read_trials(&dir.join(Table::Trials.file()), &Table::Trials.header_with(exp.is_realistic()))?;
     for (k, &i) in done.iter().enumerate() {
-        if trials.get(k).map(|t| t.index) != Some(i) {
+        let expected = (k < total).then(|| shard.index(k));
+        if expected != Some(i) {
             return Err(ExperimentError::Mismatch {
                 path: dir.join(Table::Trials.file()),
                 message: format!(
-                    "row {} holds trial {i}, expected trial {:?} of this experiment and shard",
-                    k + 2,
-                    trials.get(k).map(|t| t.index)
+                    "row {} holds trial {i}, expected trial {expected:?} of this experiment and shard",
+                    k + 2
                 ),
             });
         }
@@ -135,8 +182,6 @@ pub fn run(
     let _lock = lock_folder(&dir)?;
     let mut writer = Writer::open(&dir, &tables, exp.is_realistic())?;
     let skipped = done.len();
-    let todo: Vec<Trial> = trials[skipped..].to_vec();
-    let total = trials.len();
     progress(skipped, total);
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -144,28 +189,39 @@ pub fn run(
         .build()
         .map_err(|e| ExperimentError::Invalid { experiment: exp.name.clone(), message: format!("thread pool: {e}") })?;
     let (tx, rx) = mpsc::channel::<(usize, Result<TrialOutput, ExperimentError>)>();
-    let n_todo = todo.len();
+    let n_todo = total - skipped;
     // Stop writing after this many trials (tests of interruption), as if killed.
     let n_write = options.max_new_trials.map_or(n_todo, |m| m.min(n_todo));
     let stop = AtomicBool::new(false);
-    // Trials are handed out in order, so the results waiting for an earlier
-    // one are never more than about one per worker: an interrupted run loses
-    // only the trials in flight.
-    let next_trial = AtomicUsize::new(0);
+    // Batches of `width` consecutive trials are handed out in order, so the
+    // results waiting for an earlier one are never more than about one batch
+    // per worker: an interrupted run loses only the trials in flight. A
+    // trial's numbers do not depend on its batch (the batched plant is
+    // bit-identical per lane), so neither the width nor the thread count
+    // changes a file.
+    let next_batch = AtomicUsize::new(0);
     let mut written = 0;
     let result = std::thread::scope(|scope| -> Result<(), ExperimentError> {
-        let (todo, stop, next_trial) = (&todo, &stop, &next_trial);
+        let (stop, next_batch, trial_at) = (&stop, &next_batch, &trial_at);
         scope.spawn(move || {
             pool.scope(|s| {
                 for _ in 0..pool.current_num_threads() {
                     let tx = tx.clone();
                     s.spawn(move |_| {
+                        let mut batch: Vec<Trial> = Vec::with_capacity(width);
                         while !stop.load(Ordering::Relaxed) {
-                            let pos = next_trial.fetch_add(1, Ordering::Relaxed);
-                            let Some(trial) = todo.get(pos) else { break };
+                            // Positions relative to the first trial not yet done.
+                            let first = next_batch.fetch_add(1, Ordering::Relaxed).saturating_mul(width);
+                            if first >= n_todo {
+                                break;
+                            }
+                            let last = first.saturating_add(width).min(n_todo);
+                            batch.clear();
+                            batch.extend((first..last).map(|p| trial_at(skipped + p)));
+                            let outputs = run_trials(width, exp, robot, &batch);
                             // The receiver only goes away on error or
                             // interruption; then the rest is moot.
-                            if tx.send((pos, run_trial(exp, robot, trial))).is_err() {
+                            if outputs.into_iter().enumerate().any(|(k, out)| tx.send((first + k, out)).is_err()) {
                                 break;
                             }
                         }
@@ -269,10 +325,10 @@ pub fn merge(exp: &Experiment, out: &Path) -> Result<usize, ExperimentError> {
     if ks != (1..=n).collect::<Vec<_>>() {
         return Err(mismatch(format!("shards of `{}`: found {ks:?} of 1..={n}", exp.name)));
     }
-    let all = enumerate(exp)?;
+    let all = TrialSpace::new(exp)?.len();
     for (shard, dir) in &found {
         check_manifest(dir, exp)?;
-        let want = all.iter().filter(|t| shard.contains(t.index)).count();
+        let want = shard.count(all);
         let have =
             repair_and_read_trials(&dir.join(Table::Trials.file()), &Table::Trials.header_with(exp.is_realistic()))?
                 .len();

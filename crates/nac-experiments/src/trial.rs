@@ -5,7 +5,8 @@ use crate::ExperimentError;
 use crate::realism::JointMode;
 use crate::spec::{Cases, Experiment};
 use nac_control::{
-    Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimOutcome, perturbed_estimate, simulate,
+    Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimConfig, SimOutcome, perturbed_estimate,
+    simulate, simulate_batch,
 };
 use nac_multibody::{JointParams, Model, SignFunction};
 use rand::SeedableRng;
@@ -57,6 +58,7 @@ pub fn draw_seed(seed: u64, case: usize, draw: usize) -> u64 {
 
 /// One case of an experiment: its label, the noise of the initial estimate,
 /// the encoder noise and delay, and the case index its draws are seeded by.
+#[derive(Clone, Debug)]
 struct CaseInfo {
     label: String,
     sigma: f64,
@@ -93,52 +95,149 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
     }
 }
 
-/// Every trial of `exp`, in a fixed order: case, then gain multiplier, then
-/// draw, then joint mode (if the experiment compares several), then law.
+/// The trials of an experiment as a function of their index, without
+/// listing them: the order is case, then gain multiplier, then draw, then
+/// joint mode (if the experiment compares several), then law, and trial
+/// `i` is computed from `i` alone ([`TrialSpace::trial`]), so a sweep of any
+/// size runs in memory that does not grow with it.
+///
+/// With `A` adaptive laws and `N` (0 or 1) without adaptation, `M` joint
+/// modes, `D` draws and `G` gain multipliers, a case holds
+/// `D M (A + N)` trials at the first multiplier and `D M A` at each other
+/// one (a law without adaptation has no gain to vary).
+#[derive(Clone, Debug)]
+pub struct TrialSpace {
+    seed: u64,
+    cases: Vec<CaseInfo>,
+    grid: Vec<f64>,
+    inv_gamma: Vec<f64>,
+    laws: Vec<AdaptationLaw>,
+    adaptive: Vec<AdaptationLaw>,
+    modes: Vec<JointMode>,
+    draws: usize,
+    /// Trials of a case at the first multiplier, and at each other one.
+    first_block: usize,
+    other_block: usize,
+    per_case: usize,
+    len: usize,
+}
+
+impl TrialSpace {
+    /// The trial space of `exp`.
+    ///
+    /// # Errors
+    /// [`ExperimentError::Invalid`] for unknown law names or joint modes;
+    /// [`ExperimentError::TooManyTrials`] if the number of trials does not
+    /// fit the index type (`usize`).
+    pub fn new(exp: &Experiment) -> Result<Self, ExperimentError> {
+        let laws = exp.adaptation_laws()?;
+        let modes = match &exp.joint_adaptation {
+            Some(j) => j
+                .parsed_modes()
+                .map_err(|message| ExperimentError::Invalid { experiment: exp.name.clone(), message })?,
+            None => vec![JointMode::None],
+        };
+        let grid = exp.gains.grid.clone().unwrap_or_else(|| vec![1.0]);
+        let adaptive: Vec<AdaptationLaw> = laws.iter().copied().filter(|&l| l != AdaptationLaw::NoAdaptation).collect();
+        let cases = cases(exp);
+        let overflow = || ExperimentError::TooManyTrials {
+            experiment: exp.name.clone(),
+            detail: format!(
+                "{} cases x {} gain multipliers x {} draws x {} joint modes x {} laws",
+                cases.len(),
+                grid.len(),
+                exp.draws,
+                modes.len(),
+                laws.len()
+            ),
+        };
+        let dm = exp.draws.checked_mul(modes.len()).ok_or_else(overflow)?;
+        let first_block = dm.checked_mul(laws.len()).ok_or_else(overflow)?;
+        let other_block = dm.checked_mul(adaptive.len()).ok_or_else(overflow)?;
+        let per_case = other_block
+            .checked_mul(grid.len().saturating_sub(1))
+            .and_then(|x| x.checked_add(first_block))
+            .ok_or_else(overflow)?;
+        let len = per_case.checked_mul(cases.len()).ok_or_else(overflow)?;
+        let inv_gamma = laws.iter().map(|&l| exp.inv_gamma(l)).collect();
+        Ok(Self {
+            seed: exp.seed,
+            cases,
+            grid,
+            inv_gamma,
+            laws,
+            adaptive,
+            modes,
+            draws: exp.draws,
+            first_block,
+            other_block,
+            per_case,
+            len,
+        })
+    }
+
+    /// The number of trials.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there is no trial.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Trial `index`, or `None` past the end.
+    pub fn trial(&self, index: usize) -> Option<Trial> {
+        if index >= self.len {
+            return None;
+        }
+        let case_index = index / self.per_case;
+        let mut r = index % self.per_case;
+        // (gain multiplier, the laws of its block)
+        let (g, laws) = if r < self.first_block {
+            (0, &self.laws)
+        } else {
+            r -= self.first_block;
+            (1 + r / self.other_block, &self.adaptive)
+        };
+        if g > 0 {
+            r %= self.other_block;
+        }
+        let per_draw = self.modes.len() * laws.len();
+        let draw = r / per_draw;
+        let mode = self.modes[r % per_draw / laws.len()];
+        let law = laws[r % laws.len()];
+        debug_assert!(draw < self.draws);
+        let adaptive = law != AdaptationLaw::NoAdaptation;
+        let base = self.inv_gamma[self.laws.iter().position(|&l| l == law).expect("a law of the experiment")];
+        let inv_gamma = if adaptive { base * self.grid[g] } else { 0.0 };
+        // Without adaptation an "adapted" guess is only held.
+        let joint_mode = if mode == JointMode::Adapted && !adaptive { JointMode::Fixed } else { mode };
+        let case = &self.cases[case_index];
+        Some(Trial {
+            index,
+            case_index,
+            case: case.label.clone(),
+            sigma: case.sigma,
+            law,
+            inv_gamma,
+            draw,
+            seed: draw_seed(self.seed, case.seed_case, draw),
+            joint_mode,
+            noise_deg: case.noise_deg,
+            delay_ticks: case.delay_ticks,
+        })
+    }
+}
+
+/// Every trial of `exp`, in the order of [`TrialSpace`] (a list: for small
+/// experiments and tests; sweeps use [`TrialSpace::trial`]).
 ///
 /// # Errors
-/// [`ExperimentError::Invalid`] for unknown law names or joint modes.
+/// As [`TrialSpace::new`].
 pub fn enumerate(exp: &Experiment) -> Result<Vec<Trial>, ExperimentError> {
-    let laws = exp.adaptation_laws()?;
-    let modes = match &exp.joint_adaptation {
-        Some(j) => {
-            j.parsed_modes().map_err(|message| ExperimentError::Invalid { experiment: exp.name.clone(), message })?
-        }
-        None => vec![JointMode::None],
-    };
-    let grid = exp.gains.grid.clone().unwrap_or_else(|| vec![1.0]);
-    let mut out = Vec::new();
-    for (case_index, case) in cases(exp).iter().enumerate() {
-        for (g, mult) in grid.iter().enumerate() {
-            for draw in 0..exp.draws {
-                for &mode in &modes {
-                    for &law in &laws {
-                        let adaptive = law != AdaptationLaw::NoAdaptation;
-                        if !adaptive && g > 0 {
-                            continue; // no gain to vary
-                        }
-                        let inv_gamma = if adaptive { exp.inv_gamma(law) * mult } else { 0.0 };
-                        // Without adaptation an "adapted" guess is only held.
-                        let joint_mode = if mode == JointMode::Adapted && !adaptive { JointMode::Fixed } else { mode };
-                        out.push(Trial {
-                            index: out.len(),
-                            case_index,
-                            case: case.label.clone(),
-                            sigma: case.sigma,
-                            law,
-                            inv_gamma,
-                            draw,
-                            seed: draw_seed(exp.seed, case.seed_case, draw),
-                            joint_mode,
-                            noise_deg: case.noise_deg,
-                            delay_ticks: case.delay_ticks,
-                        });
-                    }
-                }
-            }
-        }
-    }
-    Ok(out)
+    let space = TrialSpace::new(exp)?;
+    Ok((0..space.len()).filter_map(|i| space.trial(i)).collect())
 }
 
 /// What one trial produced.
@@ -198,12 +297,23 @@ pub fn models(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<(Model, 
 /// A salt that separates the encoder-noise stream from the estimate's.
 const SENSOR_SALT: u64 = 0x5345_4E53_4F52_2121;
 
-/// Runs one trial to completion (or divergence).
-///
-/// # Errors
-/// [`ExperimentError::Trial`] if the controller cannot be set up.
-pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialOutput, ExperimentError> {
-    let fail = |message: String| ExperimentError::Trial { experiment: exp.name.clone(), trial: trial.index, message };
+/// Everything one trial simulates: the true plant, the controller, the
+/// reference and the simulation settings.
+struct TrialSetup {
+    plant: Plant,
+    controller: AdaptiveController,
+    reference: Reference,
+    config: SimConfig,
+    redraws: usize,
+}
+
+fn trial_error(exp: &Experiment, trial: &Trial, message: String) -> ExperimentError {
+    ExperimentError::Trial { experiment: exp.name.clone(), trial: trial.index, message }
+}
+
+/// Builds one trial's plant, controller, reference and settings.
+fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, ExperimentError> {
+    let fail = |message: String| trial_error(exp, trial, message);
     let (truth, estimate, redraws) = models(exp, robot, trial)?;
     let links = exp.adapted_links(robot.nv())?;
     let mut config = exp.sim_config()?;
@@ -232,8 +342,58 @@ pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<Trial
     plant.set_friction(exp.plant.friction_law()).map_err(|e| fail(e.to_string()))?;
     plant.set_torque_limits(limits.as_deref()).map_err(|e| fail(e.to_string()))?;
     let reference = Reference::Rounds { period: exp.trajectory.period, amplitudes: exp.trajectory.amplitudes.clone() };
-    let outcome = simulate(&mut plant, &mut controller, &reference, &config).map_err(|e| fail(e.to_string()))?;
+    Ok(TrialSetup { plant, controller, reference, config, redraws })
+}
+
+/// Runs one trial to completion (or divergence).
+///
+/// # Errors
+/// [`ExperimentError::Trial`] if the controller cannot be set up.
+pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialOutput, ExperimentError> {
+    let TrialSetup { mut plant, mut controller, reference, config, redraws } = setup(exp, robot, trial)?;
+    let outcome = simulate(&mut plant, &mut controller, &reference, &config)
+        .map_err(|e| trial_error(exp, trial, e.to_string()))?;
     Ok(TrialOutput { trial: trial.clone(), outcome, redraws })
+}
+
+/// Runs up to `K` trials together on the batched plant
+/// ([`nac_control::simulate_batch`]); output `l` is, number for number,
+/// what [`run_trial`] gives trial `l` (only `wall_seconds` differs: the
+/// batch's time shared equally).
+///
+/// The batched path supports every setting of the scalar one. A batch it
+/// cannot take (a trial that cannot be set up, or trials that cannot share a
+/// batch) falls back to [`run_trial`] for each of its trials, so every error
+/// is reported exactly as the scalar path reports it.
+pub fn run_batch<const K: usize>(
+    exp: &Experiment,
+    robot: &Model,
+    trials: &[Trial],
+) -> Vec<Result<TrialOutput, ExperimentError>> {
+    let scalar = || trials.iter().map(|t| run_trial(exp, robot, t)).collect();
+    if trials.len() <= 1 || trials.len() > K {
+        return scalar();
+    }
+    let Ok(setups) = trials.iter().map(|t| setup(exp, robot, t)).collect::<Result<Vec<_>, _>>() else {
+        return scalar();
+    };
+    let mut redraws = Vec::with_capacity(setups.len());
+    let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
+    for s in setups {
+        plants.push(s.plant);
+        controllers.push(s.controller);
+        references.push(s.reference);
+        configs.push(s.config);
+        redraws.push(s.redraws);
+    }
+    match simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs) {
+        Ok(outcomes) => outcomes
+            .into_iter()
+            .zip(trials.iter().zip(redraws))
+            .map(|(outcome, (trial, redraws))| Ok(TrialOutput { trial: trial.clone(), outcome, redraws }))
+            .collect(),
+        Err(_) => scalar(),
+    }
 }
 
 #[cfg(test)]
@@ -255,6 +415,77 @@ mod tests {
         let f3 = enumerate(&paper::fig3()).unwrap();
         assert_eq!(f3.len(), 3 * 4);
         assert_eq!(f3[4].case, "Ellipsoid1");
+    }
+
+    /// The enumeration as nested loops, written out independently of
+    /// `TrialSpace`'s index arithmetic.
+    fn listed(exp: &Experiment) -> Vec<Trial> {
+        let laws = exp.adaptation_laws().unwrap();
+        let modes = exp.joint_adaptation.as_ref().map_or(vec![JointMode::None], |j| j.parsed_modes().unwrap());
+        let grid = exp.gains.grid.clone().unwrap_or_else(|| vec![1.0]);
+        let mut out = Vec::new();
+        for (case_index, case) in cases(exp).iter().enumerate() {
+            for (g, mult) in grid.iter().enumerate() {
+                for draw in 0..exp.draws {
+                    for &mode in &modes {
+                        for &law in &laws {
+                            let adaptive = law != AdaptationLaw::NoAdaptation;
+                            if !adaptive && g > 0 {
+                                continue;
+                            }
+                            let joint_mode =
+                                if mode == JointMode::Adapted && !adaptive { JointMode::Fixed } else { mode };
+                            out.push(Trial {
+                                index: out.len(),
+                                case_index,
+                                case: case.label.clone(),
+                                sigma: case.sigma,
+                                law,
+                                inv_gamma: if adaptive { exp.inv_gamma(law) * mult } else { 0.0 },
+                                draw,
+                                seed: draw_seed(exp.seed, case.seed_case, draw),
+                                joint_mode,
+                                noise_deg: case.noise_deg,
+                                delay_ticks: case.delay_ticks,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn trials_computed_from_their_index_are_the_listed_ones() {
+        let mut exps: Vec<Experiment> = paper::BUILT_IN.iter().map(|n| paper::built_in(n).unwrap()).collect();
+        // A grid whose first multiplier is not 1, and only the law without adaptation.
+        let mut g = paper::gains();
+        g.gains.grid = Some(vec![0.5, 2.0, 3.0]);
+        g.draws = 3;
+        exps.push(g.clone());
+        g.laws = vec!["no-adaptation".into()];
+        exps.push(g);
+        // Joint modes (no-adaptation's "adapted" becomes "fixed").
+        let mut j = paper::fig1();
+        j.draws = 2;
+        j.joint_adaptation = Some(crate::realism::JointAdaptationSpec {
+            modes: vec!["none".into(), "fixed".into(), "adapted".into()],
+            guess: crate::realism::JointValues::default(),
+            adapt: vec!["armature".into()],
+            inv_gamma: Default::default(),
+            sign_velocity: 0.01,
+        });
+        exps.push(j);
+        for exp in exps {
+            let space = TrialSpace::new(&exp).unwrap();
+            let want = listed(&exp);
+            assert_eq!(space.len(), want.len(), "{}", exp.name);
+            for (i, t) in want.iter().enumerate() {
+                assert_eq!(space.trial(i).as_ref(), Some(t), "{} trial {i}", exp.name);
+            }
+            assert!(space.trial(want.len()).is_none());
+        }
     }
 
     #[test]

@@ -63,6 +63,62 @@ fn same_seed_gives_identical_files_whatever_the_thread_count() {
 }
 
 #[test]
+fn the_batch_width_and_the_thread_count_leave_every_file_unchanged() {
+    let exp = small();
+    let scalar = tmp("width1");
+    run_to(&exp, &scalar, &RunOptions { threads: 1, batch: Some(1), ..RunOptions::default() });
+    let want = files(&scalar.join("small"));
+    for (threads, batch) in [(2, Some(2)), (1, Some(4)), (2, Some(16)), (2, None)] {
+        let out = tmp(&format!("width-{threads}-{batch:?}"));
+        let r = run_to(&exp, &out, &RunOptions { threads, batch, ..RunOptions::default() });
+        assert_eq!(r.ran, 24);
+        assert_eq!(files(&out.join("small")), want, "threads {threads}, batch {batch:?}");
+    }
+    // An interrupted batched sweep resumes to the same files with another width.
+    let part = tmp("width-resume");
+    run_to(&exp, &part, &RunOptions { threads: 2, batch: Some(8), max_new_trials: Some(5), ..RunOptions::default() });
+    let r = run_to(&exp, &part, &RunOptions { threads: 1, batch: Some(4), ..RunOptions::default() });
+    assert_eq!((r.skipped, r.ran), (5, 19));
+    assert_eq!(files(&part.join("small")), want);
+    // A width the sweep is not built for is refused.
+    let robot = load_robot(&exp, &root()).unwrap();
+    let e = run(&exp, &robot, &tmp("width3"), &RunOptions { batch: Some(3), ..RunOptions::default() }, &mut |_, _| {})
+        .unwrap_err();
+    assert!(e.to_string().contains("batch width 3"), "{e}");
+}
+
+#[test]
+fn a_huge_study_starts_at_once_in_any_shard_and_an_overflowing_one_is_refused() {
+    // 2 x 999999999 x 4 trials: listing them would need hundreds of GB.
+    let mut exp = small();
+    exp.draws = 999_999_999;
+    exp.timeseries_every = None;
+    let space = TrialSpace::new(&exp).unwrap();
+    assert_eq!(space.len(), 2 * 999_999_999 * 4);
+    let last = space.trial(space.len() - 1).unwrap();
+    assert_eq!((last.case_index, last.draw, last.law), (1, 999_999_998, *exp.adaptation_laws().unwrap().last().unwrap()));
+    assert!(space.trial(space.len()).is_none());
+    let out = tmp("huge");
+    let shard = Shard { k: 1000, n: 1000 };
+    let r = run_to(&exp, &out, &RunOptions { shard: Some(shard), max_new_trials: Some(3), ..RunOptions::default() });
+    assert_eq!((r.total, r.ran), (shard.count(space.len()), 3));
+    assert_eq!(r.total, 7_999_999);
+    let trials = read(&shard.dir(&out).join("small"), "trials.csv");
+    let first: Vec<&str> = trials.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(first, ["999", "1999", "2999"]);
+    // A count that does not fit 64 bits.
+    exp.draws = usize::MAX / 2;
+    let e = TrialSpace::new(&exp).unwrap_err();
+    assert!(matches!(e, ExperimentError::TooManyTrials { .. }), "{e}");
+    assert!(e.to_string().contains("too many trials") && e.to_string().contains("small"), "{e}");
+    let robot = load_robot(&exp, &root()).unwrap();
+    assert!(matches!(
+        run(&exp, &robot, &tmp("overflow"), &RunOptions::default(), &mut |_, _| {}),
+        Err(ExperimentError::TooManyTrials { .. })
+    ));
+}
+
+#[test]
 fn an_interrupted_sweep_resumes_without_loss_or_duplication() {
     let exp = small();
     let full = tmp("full");
