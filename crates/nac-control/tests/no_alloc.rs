@@ -122,3 +122,37 @@ fn dynamics_algorithms_do_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations");
 }
+
+#[test]
+fn batched_plant_steps_and_the_batched_aba_do_not_allocate() {
+    use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
+    let mut truth =
+        Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap();
+    let batch = BatchModel::<8>::new(&[truth.clone()]).unwrap();
+    let mut data = BatchData::new(&batch);
+    let x = vec![Lane::<8>::splat(0.3); 7];
+    let n = allocations_during(|| {
+        for _ in 0..10 {
+            aba_batch(&batch, &mut data, &x, &x, &x).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 10 batched ABA calls");
+    // With friction in some lanes, both integrators.
+    let friction = nac_multibody::JointParams { armature: 0.1, viscous: 0.5, coulomb: 0.8 };
+    for j in 0..7 {
+        truth.set_joint_params(j, friction).unwrap();
+    }
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
+        let plants = [Plant::new(truth.clone(), integrator), Plant::new(truth.clone(), integrator)];
+        let refs: Vec<&Plant> = plants.iter().collect();
+        let mut b = BatchPlant::<4>::new(&refs).unwrap();
+        b.set_torque(0, &[0.5; 7]);
+        b.step(1e-4);
+        let n = allocations_during(|| {
+            for _ in 0..100 {
+                assert!(b.step(1e-4).is_empty());
+            }
+        });
+        assert_eq!(n, 0, "{}: {n} allocations in 100 batched steps", integrator.name());
+    }
+}

@@ -96,7 +96,10 @@ fn a_huge_study_starts_at_once_in_any_shard_and_an_overflowing_one_is_refused() 
     let space = TrialSpace::new(&exp).unwrap();
     assert_eq!(space.len(), 2 * 999_999_999 * 4);
     let last = space.trial(space.len() - 1).unwrap();
-    assert_eq!((last.case_index, last.draw, last.law), (1, 999_999_998, *exp.adaptation_laws().unwrap().last().unwrap()));
+    assert_eq!(
+        (last.case_index, last.draw, last.law),
+        (1, 999_999_998, *exp.adaptation_laws().unwrap().last().unwrap())
+    );
     assert!(space.trial(space.len()).is_none());
     let out = tmp("huge");
     let shard = Shard { k: 1000, n: 1000 };
