@@ -8,10 +8,10 @@ cargo xtask <command>
 Commands:
   help        print this help
   sweep       run experiments: [--experiment fig1|fig2|fig3|gains|all|FILE.toml] [--draws N]
-              [--quick] [--threads N] [--shard K/N] [--out DIR]  (resumable)
+              [--quick] [--threads N] [--batch K] [--shard K/N] [--out DIR]  (resumable)
   merge       join the shards of `sweep --shard K/N` runs: [--experiment ...] [--out DIR]
   plot        render the figures from the sweeps' CSV files: [--out DIR]
-  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--out DIR]
+  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--batch K] [--out DIR]
   show NAME   print a built-in experiment as TOML
 
 Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild

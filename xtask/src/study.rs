@@ -56,6 +56,10 @@ struct SweepArgs {
     /// Worker threads (default: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Trials stepped together on the batched plant, one per SIMD lane
+    /// (1 = scalar plant; 2, 4, 8 or 16). Results are identical for every width.
+    #[arg(long, default_value_t = nac_experiments::DEFAULT_BATCH)]
+    batch: usize,
     /// Run only shard K of N (round-robin split of the trials), into OUT/shards/K-of-N.
     #[arg(long)]
     shard: Option<Shard>,
@@ -72,6 +76,10 @@ struct ReproduceArgs {
     /// Output folder (default target/nac, or target/nac-quick with --quick).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Trials stepped together on the batched plant, one per SIMD lane
+    /// (1 = scalar plant; 2, 4, 8 or 16). Results are identical for every width.
+    #[arg(long, default_value_t = nac_experiments::DEFAULT_BATCH)]
+    batch: usize,
 }
 
 impl SelectArgs {
@@ -126,7 +134,11 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
         Command::Sweep(a) => {
             let out = a.select.out();
             for exp in a.select.experiments()? {
-                sweep_one(&exp, &out, &RunOptions { threads: a.threads, shard: a.shard, max_new_trials: None })?;
+                sweep_one(
+                    &exp,
+                    &out,
+                    &RunOptions { threads: a.threads, shard: a.shard, batch: Some(a.batch), max_new_trials: None },
+                )?;
             }
             Ok(())
         }
@@ -188,7 +200,11 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
     let start = Instant::now();
     let mut timings = Vec::new();
     for exp in select.experiments()? {
-        let t = sweep_one(&exp, &out, &RunOptions { threads: a.threads, shard: None, max_new_trials: None })?;
+        let t = sweep_one(
+            &exp,
+            &out,
+            &RunOptions { threads: a.threads, shard: None, batch: Some(a.batch), max_new_trials: None },
+        )?;
         timings.push((exp.name.clone(), t));
     }
     let files = crate::plot::plot_all(&out).map_err(|e| e.to_string())?;
@@ -201,11 +217,18 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
     for (name, t) in &timings {
         md += &format!("| {name} | {t:.1} |\n");
     }
+    let sweeps: f64 = timings.iter().map(|(_, t)| t).sum();
     md += &format!(
-        "\nTotal {:.1} s on {threads} worker threads{} (sweeps resume: a rerun only runs missing trials, so this is the time of this invocation).\n",
+        "\nSweeps {sweeps:.1} s, total {:.1} s on {threads} worker threads, batch width {}{} (sweeps resume: a rerun only runs missing trials, so this is the time of this invocation).\n",
         start.elapsed().as_secs_f64(),
+        a.batch,
         if a.quick { ", --quick" } else { "" }
     );
+    println!("sweep times (batch width {}, {threads} worker threads):", a.batch);
+    for (name, t) in &timings {
+        println!("  {name:>8}: {t:7.1} s");
+    }
+    println!("  {:>8}: {sweeps:7.1} s", "sweeps");
     let path = out.join("summary.md");
     std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {} ({:.1} s in all)", path.display(), start.elapsed().as_secs_f64());

@@ -76,7 +76,7 @@ pub struct RunOptions {
 
 /// The batch width used when [`RunOptions::batch`] is `None` (chosen from
 /// the benchmarks in `docs/benchmarks.md`).
-pub const DEFAULT_BATCH: usize = 8;
+pub const DEFAULT_BATCH: usize = 4;
 
 /// The batch widths the sweep is compiled for.
 pub const BATCH_WIDTHS: [usize; 5] = [1, 2, 4, 8, 16];

@@ -231,11 +231,14 @@ fn aba_kernel<const K: usize>(
         let s = &model.subspaces[i];
         let u = data.ia[i].apply(s);
         let d = s.dot(&u) + model.armature[i];
-        for l in 0..K {
-            let dl = d.0[l];
-            if (dl.is_nan() || dl <= 0.0) && data.failure[l].is_none() {
-                data.failure[l] = Some((i, dl));
-                failed = failed.with(l);
+        // `!(d > 0)` is the scalar test `d.is_nan() || d <= 0.0`.
+        if d.0.iter().any(|&dl| !(dl > 0.0)) {
+            for l in 0..K {
+                let dl = d.0[l];
+                if !(dl > 0.0) && data.failure[l].is_none() {
+                    data.failure[l] = Some((i, dl));
+                    failed = failed.with(l);
+                }
             }
         }
         let uu = tau[i] - s.dot(&data.pa[i]);

@@ -104,12 +104,6 @@ impl<const K: usize> V3<K> {
         Self { x: Lane::splat(v.x), y: Lane::splat(v.y), z: Lane::splat(v.z) }
     }
 
-    /// Component `i`.
-    #[inline(always)]
-    pub fn at(&self, i: usize) -> Lane<K> {
-        [self.x, self.y, self.z][i]
-    }
-
     /// Writes lane `l` as an nalgebra vector.
     #[inline]
     pub fn lane(&self, l: usize) -> nac_spatial::Vec3 {
@@ -259,49 +253,49 @@ impl<const K: usize> M3<K> {
     /// The outer product `u v^T` (`u_r v_c`).
     #[inline(always)]
     pub fn outer(u: &V3<K>, v: &V3<K>) -> Self {
-        let (u, v) = ([u.x, u.y, u.z], [v.x, v.y, v.z]);
-        let mut m = [[Lane::splat(0.0); 3]; 3];
-        for r in 0..3 {
-            for c in 0..3 {
-                m[r][c] = u[r] * v[c];
-            }
+        Self {
+            m: [
+                [u.x * v.x, u.x * v.y, u.x * v.z],
+                [u.y * v.x, u.y * v.y, u.y * v.z],
+                [u.z * v.x, u.z * v.y, u.z * v.z],
+            ],
         }
-        Self { m }
     }
 
     /// `M * s`, entry-wise.
     #[inline(always)]
     pub fn scale(&self, s: Lane<K>) -> Self {
-        self.zip(self, |a, _| a * s)
+        let m = &self.m;
+        Self {
+            m: [
+                [m[0][0] * s, m[0][1] * s, m[0][2] * s],
+                [m[1][0] * s, m[1][1] * s, m[1][2] * s],
+                [m[2][0] * s, m[2][1] * s, m[2][2] * s],
+            ],
+        }
     }
+}
 
-    #[inline(always)]
-    fn zip(&self, o: &Self, f: impl Fn(Lane<K>, Lane<K>) -> Lane<K>) -> Self {
-        let mut m = self.m;
-        for r in 0..3 {
-            for c in 0..3 {
-                m[r][c] = f(self.m[r][c], o.m[r][c]);
+macro_rules! m3_entrywise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<const K: usize> $tr for M3<K> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                let (a, b) = (&self.m, &o.m);
+                Self {
+                    m: [
+                        [a[0][0] $op b[0][0], a[0][1] $op b[0][1], a[0][2] $op b[0][2]],
+                        [a[1][0] $op b[1][0], a[1][1] $op b[1][1], a[1][2] $op b[1][2]],
+                        [a[2][0] $op b[2][0], a[2][1] $op b[2][1], a[2][2] $op b[2][2]],
+                    ],
+                }
             }
         }
-        Self { m }
-    }
+    };
 }
-
-impl<const K: usize> Add for M3<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Self) -> Self {
-        self.zip(&o, |a, b| a + b)
-    }
-}
-
-impl<const K: usize> Sub for M3<K> {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Self) -> Self {
-        self.zip(&o, |a, b| a - b)
-    }
-}
+m3_entrywise!(Add, add, +);
+m3_entrywise!(Sub, sub, -);
 
 impl<const K: usize> AddAssign for M3<K> {
     #[inline(always)]

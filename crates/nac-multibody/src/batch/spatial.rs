@@ -194,8 +194,13 @@ impl<const K: usize> BArticulated<K> {
 #[inline(always)]
 fn rotate_symmetric<const K: usize>(r: &M3<K>, s: &M3<K>) -> M3<K> {
     let p = r.mul_mat(s);
-    let e = |a: usize, b: usize| p.m[a][0] * r.m[b][0] + p.m[a][1] * r.m[b][1] + p.m[a][2] * r.m[b][2];
-    let (xx, yy, zz, xy, yz, zx) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(2, 0));
+    let (p, r) = (&p.m, &r.m);
+    macro_rules! e {
+        ($a:expr, $b:expr) => {
+            p[$a][0] * r[$b][0] + p[$a][1] * r[$b][1] + p[$a][2] * r[$b][2]
+        };
+    }
+    let (xx, yy, zz, xy, yz, zx) = (e!(0, 0), e!(1, 1), e!(2, 2), e!(0, 1), e!(1, 2), e!(2, 0));
     M3::from_rows([[xx, xy, zx], [xy, yy, yz], [zx, yz, zz]])
 }
 
