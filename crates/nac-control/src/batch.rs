@@ -205,8 +205,8 @@ impl<const K: usize> BatchPlant<K> {
                 self.forward(false, &mut failed);
                 let qdd = self.data.qdd();
                 for i in 0..n {
-                    self.qd[i] = self.qd[i] + dt_l * qdd[i];
-                    self.q[i] = self.q[i] + dt_l * self.qd[i];
+                    self.qd[i] += dt_l * qdd[i];
+                    self.q[i] += dt_l * self.qd[i];
                 }
             }
             Integrator::Rk4 => {
@@ -228,8 +228,8 @@ impl<const K: usize> BatchPlant<K> {
                 let two = Lane::splat(2.0);
                 for i in 0..n {
                     let (kq, kv) = (&self.k_q, &self.k_v);
-                    self.q[i] = self.q[i] + w * (kq[0][i] + two * kq[1][i] + two * kq[2][i] + kq[3][i]);
-                    self.qd[i] = self.qd[i] + w * (kv[0][i] + two * kv[1][i] + two * kv[2][i] + kv[3][i]);
+                    self.q[i] += w * (kq[0][i] + two * kq[1][i] + two * kq[2][i] + kq[3][i]);
+                    self.qd[i] += w * (kv[0][i] + two * kv[1][i] + two * kv[2][i] + kv[3][i]);
                 }
             }
         }

@@ -377,7 +377,7 @@ impl<'a> Episode<'a> {
         }
         // The estimate this tick uses, before the tick adapts it.
         let inconsistent = !controller.adaptation().all_consistent();
-        let recording = config.record_every.is_some_and(|every| k % every == 0);
+        let recording = config.record_every.is_some_and(|every| k.is_multiple_of(every));
         let (divergence, param_error) = if recording {
             controller.adaptation().consistency_margins(&mut self.margins);
             (

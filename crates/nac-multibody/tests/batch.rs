@@ -108,7 +108,7 @@ fn models_of_another_structure_are_refused() {
     ));
     let mut moved = wam.clone();
     moved.set_gravity(nac_spatial::Vec3::zeros());
-    let mut batch = BatchModel::<2>::new(&[wam.clone()]).unwrap();
+    let mut batch = BatchModel::<2>::new(std::slice::from_ref(&wam)).unwrap();
     assert!(batch.set_lane(1, &moved).unwrap_err().to_string().contains("gravity"));
     assert!(matches!(batch.set_lane(2, &wam), Err(BatchError::NoSuchLane { lane: 2, lanes: 2 })));
     let mut bd = BatchData::new(&batch);

@@ -199,6 +199,12 @@ fn rot_axis_angle<const K: usize>(axis: &V3<K>, s: Lane<K>, c: Lane<K>) -> M3<K>
     ])
 }
 
+/// The scalar ABA's test of a joint inertia `D_i`.
+#[inline(always)]
+fn singular(d: f64) -> bool {
+    d.is_nan() || d <= 0.0
+}
+
 /// The three passes of [`crate::aba`] (RBDA table 7.1), lane-wise.
 #[inline(always)]
 fn aba_kernel<const K: usize>(
@@ -231,11 +237,10 @@ fn aba_kernel<const K: usize>(
         let s = &model.subspaces[i];
         let u = data.ia[i].apply(s);
         let d = s.dot(&u) + model.armature[i];
-        // `!(d > 0)` is the scalar test `d.is_nan() || d <= 0.0`.
-        if d.0.iter().any(|&dl| !(dl > 0.0)) {
+        if d.0.iter().any(|&dl| singular(dl)) {
             for l in 0..K {
                 let dl = d.0[l];
-                if !(dl > 0.0) && data.failure[l].is_none() {
+                if singular(dl) && data.failure[l].is_none() {
                     data.failure[l] = Some((i, dl));
                     failed = failed.with(l);
                 }
