@@ -6,7 +6,8 @@
 //! - `<experiment>/rounds.csv`: one row per trial and round.
 //! - `<experiment>/timeseries.csv`: instantaneous RMS samples (if recorded).
 //! - `<experiment>/timing.csv`: wall time per trial (the only file that is
-//!   not reproducible, so it is kept apart).
+//!   not reproducible, so it is kept apart; trials run together on the
+//!   batched plant each get their batch's time divided by its size).
 //!
 //! Every file lists trials in enumeration order, whatever the number of
 //! threads, so a seed always gives byte-identical CSV. A trial's rows are
