@@ -3,8 +3,8 @@
 
 use divan::black_box;
 use nac_control::{
-    Adaptation, AdaptationLaw, AdaptiveController, ControlLaw, Desired, Integrator, NaturalStep, Plant, Reference,
-    SimConfig, simulate,
+    Adaptation, AdaptationLaw, AdaptiveController, ControlLaw, Desired, Integrator, JointParamSelection, NaturalStep,
+    Plant, Reference, SimConfig, simulate,
 };
 use nac_multibody::Model;
 
@@ -35,6 +35,30 @@ fn controller(law: AdaptationLaw) -> AdaptiveController {
 #[divan::bench(args = AdaptationLaw::ALL.map(|l| l.name()))]
 fn control_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
     let mut c = controller(AdaptationLaw::from_name(name).unwrap());
+    let reference = Reference::uniform(7, 0.8, 5.0, 4);
+    let mut desired = Desired::zeros(7);
+    reference.eval(1.234, &mut desired);
+    let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
+    let qdd = vec![0.0; 7];
+    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+}
+
+/// One tick with links and all joint parameters adapted (and friction
+/// compensated), per law.
+#[divan::bench(args = ["euclidean", "const-pullback", "natural", "natural-exact-inverse", "natural-retraction"])]
+fn control_tick_with_joint_params(bencher: divan::Bencher<'_, '_>, name: &str) {
+    let law = AdaptationLaw::from_name(name).unwrap();
+    let mut est = estimate();
+    for j in 0..7 {
+        est.set_joint_params(j, nac_multibody::JointParams { armature: 0.05, viscous: 0.1, coulomb: 0.2 }).unwrap();
+    }
+    let links: Vec<usize> = (0..7).collect();
+    let adaptation = Adaptation::new(law, law.paper_inv_gamma(), &est, &links)
+        .unwrap()
+        .with_joints(&links, JointParamSelection::ALL, &est, None)
+        .unwrap();
+    let mut c = AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap();
     let reference = Reference::uniform(7, 0.8, 5.0, 4);
     let mut desired = Desired::zeros(7);
     reference.eval(1.234, &mut desired);

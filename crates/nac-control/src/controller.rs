@@ -22,9 +22,7 @@ use crate::ControlError;
 use crate::adaptation::Adaptation;
 use crate::lyapunov::solve_lyapunov;
 use crate::trajectory::Desired;
-use nac_multibody::{
-    Data, DynamicsError, Model, SignFunction, friction_torques, mass_matrix_solve, rnea, slotine_li_with_adjoint,
-};
+use nac_multibody::{Data, DynamicsError, Model, SignFunction, mass_matrix_solve, rnea, slotine_li_with_adjoint};
 use nalgebra::DMatrix;
 
 /// Gains of the Slotine-Li controller.
@@ -108,7 +106,7 @@ impl AdaptiveController {
         for j in 0..n {
             bj[3 * j] = err[j] * acc[j];
             bj[3 * j + 1] = err[j] * qd[j];
-            bj[3 * j + 2] = err[j] * self.sign.eval(qd[j]);
+            bj[3 * j + 2] = err[j] * self.signs[j];
         }
     }
 }
@@ -140,7 +138,9 @@ pub struct AdaptiveController {
     y: Vec<f64>,
     b: Vec<f64>,
     u: Vec<f64>,
-    friction: Vec<f64>,
+    /// `s(qd_j)` of the current tick, computed once for the friction
+    /// compensation and the Coulomb entries of `b`.
+    signs: Vec<f64>,
     sign: SignFunction,
 }
 
@@ -216,7 +216,7 @@ impl AdaptiveController {
             y: vec![0.0; n],
             b: vec![0.0; 13 * n],
             u: vec![0.0; n],
-            friction: vec![0.0; n],
+            signs: vec![0.0; n],
             sign: Self::DEFAULT_FRICTION_SIGN,
         })
     }
@@ -309,6 +309,11 @@ impl AdaptiveController {
             self.e[i] = q[i] - desired.q[i];
             self.ed[i] = qd[i] - desired.qd[i];
         }
+        if self.adaptation.adapts_joints() || self.estimate.has_friction() {
+            for (s, v) in self.signs.iter_mut().zip(qd) {
+                *s = self.sign.eval(*v);
+            }
+        }
         match &self.resolved {
             Resolved::Remark1 { lambda } => {
                 let l = *lambda;
@@ -387,9 +392,10 @@ impl AdaptiveController {
             }
         }
         if self.adaptation.adapts_friction() || self.estimate.has_friction() {
-            friction_torques(&self.estimate, qd, self.sign, &mut self.friction)?;
-            for (u, f) in self.u.iter_mut().zip(&self.friction) {
-                *u += f;
+            // u += Fv_hat qd + Fc_hat s(qd), the joint_regressor's friction columns.
+            for j in 0..n {
+                let p = self.estimate.joint_params(j);
+                self.u[j] += p.viscous * qd[j] + p.coulomb * self.signs[j];
             }
         }
         if !self.u.iter().all(|x| x.is_finite()) {

@@ -82,6 +82,51 @@ fn control_ticks_and_plant_steps_do_not_allocate() {
             assert_eq!(n, 0, "{} / {}: {n} allocations in 100 ticks", control.name(), law.name());
         }
     }
+    // Links and joint parameters adapted, with friction compensation.
+    let mut est_j = est.clone();
+    let mut truth_j = truth.clone();
+    for j in 0..7 {
+        let p = nac_multibody::JointParams { armature: 0.05, viscous: 0.1, coulomb: 0.2 };
+        est_j.set_joint_params(j, p).unwrap();
+        truth_j.set_joint_params(j, p).unwrap();
+    }
+    for law in [AdaptationLaw::Euclidean, AdaptationLaw::ConstPullback, AdaptationLaw::Natural(NaturalStep::Retraction)]
+    {
+        let a = Adaptation::new(law, law.paper_inv_gamma(), &est_j, &links)
+            .unwrap()
+            .with_joints(&links, JointParamSelection::ALL, &est_j, None)
+            .unwrap();
+        let mut c = AdaptiveController::new(ControlLaw::paper(), a, est_j.clone(), 1e-3).unwrap();
+        c.tick(&q, &qd, &qdd, &d).unwrap();
+        let n = allocations_during(|| {
+            for _ in 0..100 {
+                c.tick(&q, &qd, &qdd, &d).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{} with joint parameters: {n} allocations in 100 ticks", law.name());
+    }
+    let mut sensor =
+        Sensor::new(7, &Sensing { resolution: 1e-4, noise_std: 1e-4, velocity_cutoff_hz: 50.0, seed: 1 }, 1e-3)
+            .unwrap();
+    let n = allocations_during(|| {
+        for _ in 0..100 {
+            sensor.measure(&q, &qd);
+        }
+    });
+    assert_eq!(n, 0, "sensor: {n} allocations");
+    for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
+        let mut plant = Plant::new(truth_j.clone(), integrator);
+        plant.set_torque_limits(Some(&[5.0; 7])).unwrap();
+        plant.reset(&q, &qd).unwrap();
+        let mut u = vec![10.0; 7];
+        let n = allocations_during(|| {
+            for _ in 0..100 {
+                plant.saturate(&mut u);
+                plant.step(&u, 1e-4).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{} with friction: {n} allocations in 100 steps", integrator.name());
+    }
     for integrator in [Integrator::SemiImplicitEuler, Integrator::Rk4] {
         let mut plant = Plant::new(truth.clone(), integrator);
         plant.reset(&q, &qd).unwrap();
