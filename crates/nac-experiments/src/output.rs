@@ -25,11 +25,13 @@ pub const TRIALS_HEADER: &str = "trial,experiment,case,law,sigma,inv_gamma,draw,
 /// The columns appended to [`TRIALS_HEADER`] in the `trials.csv` of an
 /// experiment that uses joint parameters or the realistic plant
 /// ([`crate::Experiment::is_realistic`]): how the controller treats the joint
-/// parameters (`none`, `fixed`, `adapted`), the smallest adapted joint
+/// parameters (`none`, `fixed`, `adapted`), their gain `1/gamma_J` (0 when
+/// not adapted), the smallest adapted joint
 /// parameter over the run (empty when none is adapted), the fraction of
 /// ticks with some joint's torque saturated, the encoder noise (deg) and the
 /// control delay (ticks).
-pub const TRIALS_EXTRA_COLUMNS: &str = "joint_params,min_joint_param,saturated_frac,noise_deg,delay_ticks";
+pub const TRIALS_EXTRA_COLUMNS: &str =
+    "joint_params,joint_inv_gamma,min_joint_param,saturated_frac,noise_deg,delay_ticks";
 
 /// Header of `rounds.csv`.
 pub const ROUNDS_HEADER: &str = "trial,experiment,case,law,sigma,inv_gamma,draw,round,amplitude,rms_deg";
@@ -119,7 +121,15 @@ pub(crate) fn rows(experiment: &str, out: &TrialOutput, extended: bool) -> [Stri
     );
     if extended {
         let min = m.min_joint_param.map_or(String::new(), |x| format!("{x}"));
-        trials += &format!(",{},{},{},{},{}", t.joint_mode.name(), min, m.saturated_frac, t.noise_deg, t.delay_ticks);
+        trials += &format!(
+            ",{},{},{},{},{},{}",
+            t.joint_mode.name(),
+            t.joint_inv_gamma,
+            min,
+            m.saturated_frac,
+            t.noise_deg,
+            t.delay_ticks
+        );
     }
     trials.push('\n');
     let mut rounds = String::new();

@@ -2,6 +2,7 @@
 //! values of [`Experiment`].
 
 use crate::ExperimentError;
+use crate::realism::{JointAdaptationSpec, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits};
 use crate::spec::{
     Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectorySpec,
 };
@@ -10,7 +11,28 @@ use crate::spec::{
 pub const WAM_URDF: &str = "assets/robots/wam7.urdf";
 
 /// Names of the built-in experiments, in the order `all` runs them.
-pub const BUILT_IN: [&str; 4] = ["fig1", "fig2", "fig3", "gains"];
+pub const BUILT_IN: [&str; 8] =
+    ["fig1", "fig2", "fig3", "gains", "friction", "friction-noise", "friction-delay", "friction-gains"];
+
+/// The WAM's rotor inertias reflected to the joints (kg m^2): OpenRAVE
+/// `src/robots/wam7.kinbody.xml`, `rotorinertia` (identical to btclient's
+/// `rotorI`); see docs/wam7.md.
+pub const WAM_ARMATURE: [f64; 7] = [0.201, 0.182, 0.067, 0.034, 0.0033224, 0.0033224, 0.000466939];
+
+/// Viscous friction of the WAM's joints (N m s/rad): the joint damping of
+/// the jhu-lcsr `barrett_model` URDF (its `b = 0.5` times 1.8, 0.5, 1.5,
+/// 0.8, 0.5, 0.1, 0.1), a simulation model's values, not an identification.
+pub const WAM_VISCOUS: [f64; 7] = [0.9, 0.25, 0.75, 0.4, 0.25, 0.05, 0.05];
+
+/// Coulomb friction of the WAM's joints (N m): no published identification
+/// was found, so 1 % of each joint's peak torque (OpenRAVE `maxtorque`,
+/// the URDF effort limits), a stated assumption (docs/wam7.md).
+pub const WAM_COULOMB: [f64; 7] = [0.773, 1.606, 0.956, 0.294, 0.116, 0.116, 0.027];
+
+/// The coarsest joint-side encoder resolution of the WAM (deg per count):
+/// the wrist's 4096-count motor encoders through the 9.7:1 transmission
+/// (docs/wam7.md), applied to every joint.
+pub const WAM_ENCODER_RESOLUTION_DEG: f64 = 360.0 / (4096.0 * 9.7);
 
 const PAPER_LAWS: [&str; 4] = ["no-adaptation", "euclidean", "const-pullback", "natural"];
 
@@ -136,6 +158,106 @@ pub fn gains() -> Experiment {
     }
 }
 
+fn wam_joints() -> JointValues {
+    JointValues {
+        armature: PerJoint::Each(WAM_ARMATURE.to_vec()),
+        viscous: PerJoint::Each(WAM_VISCOUS.to_vec()),
+        coulomb: PerJoint::Each(WAM_COULOMB.to_vec()),
+    }
+}
+
+/// The joint-parameter guess of the friction experiments: 0.01 for every
+/// armature (kg m^2), viscous (N m s/rad) and Coulomb (N m) coefficient.
+fn joint_guess() -> JointValues {
+    JointValues { armature: PerJoint::All(0.01), viscous: PerJoint::All(0.01), coulomb: PerJoint::All(0.01) }
+}
+
+fn joint_adaptation(modes: &[&str]) -> JointAdaptationSpec {
+    JointAdaptationSpec {
+        modes: modes.iter().map(|s| s.to_string()).collect(),
+        guess: joint_guess(),
+        adapt: ["armature", "viscous", "coulomb"].iter().map(|s| s.to_string()).collect(),
+        inv_gamma: Default::default(),
+        sign_velocity: 0.05,
+    }
+}
+
+/// The WAM with its armature and friction (Coulomb-Stribeck law with the
+/// default smooth sign), ideal sensing.
+fn friction_plant() -> PlantSpec {
+    PlantSpec { joints: Some(wam_joints()), ..PlantSpec::default() }
+}
+
+/// The friction plant with the WAM's torque limits and encoders (noise
+/// `noise_deg`, velocity filtered at 50 Hz).
+fn realistic_plant(noise_deg: f64) -> PlantSpec {
+    PlantSpec {
+        torque_limits: TorqueLimits::Named("urdf".into()),
+        sensing: Some(SensingSpec {
+            resolution_deg: WAM_ENCODER_RESOLUTION_DEG,
+            noise_deg,
+            velocity_cutoff_hz: 50.0,
+        }),
+        ..friction_plant()
+    }
+}
+
+/// Joint friction and rotor inertia (issue 8): the WAM with its armature and
+/// friction in the plant, initial estimates as in Fig. 1 at `sigma = 0.1`
+/// and `0.4`; every law once adapting the links only (friction and armature
+/// uncompensated, `none`) and once also adapting every joint's three
+/// parameters from a small guess (`adapted`; no-adaptation then holds the
+/// guess, `fixed`). One gain per law, the paper's.
+pub fn friction() -> Experiment {
+    Experiment {
+        draws: 10,
+        cases: Cases::Noise { sigmas: vec![0.1, 0.4] },
+        plant: friction_plant(),
+        joint_adaptation: Some(joint_adaptation(&["none", "adapted"])),
+        ..base("friction", "Links only vs links and joint parameters on the WAM with armature and friction (ours)")
+    }
+}
+
+/// Robustness to measurement noise (issue 8): the friction plant with the
+/// WAM's torque limits and encoders, encoder noise from none to 0.1 deg,
+/// links and joint parameters adapted, `sigma = 0.1`.
+pub fn friction_noise() -> Experiment {
+    Experiment {
+        draws: 6,
+        cases: Cases::Sensing { sigma: 0.1, noise_deg: vec![0.0, 0.005, 0.02, 0.05, 0.1] },
+        plant: realistic_plant(0.0),
+        joint_adaptation: Some(joint_adaptation(&["adapted"])),
+        ..base("friction-noise", "RMS error versus encoder noise on the realistic WAM plant (ours)")
+    }
+}
+
+/// Robustness to control delay (issue 8): the realistic plant with encoder
+/// noise 0.005 deg, delays of 0 to 8 control ticks, links and joint
+/// parameters adapted, `sigma = 0.1`.
+pub fn friction_delay() -> Experiment {
+    Experiment {
+        draws: 6,
+        cases: Cases::Delay { sigma: 0.1, ticks: vec![0, 1, 2, 4, 8] },
+        plant: realistic_plant(0.005),
+        joint_adaptation: Some(joint_adaptation(&["adapted"])),
+        ..base("friction-delay", "RMS error versus control delay on the realistic WAM plant (ours)")
+    }
+}
+
+/// One gain for links and joints, or two (issue 8): the friction plant,
+/// `sigma = 0.1`, the joint parameters' gain swept from 1/100 to 10^4 times
+/// each law's own (1: the single gain).
+pub fn friction_gains() -> Experiment {
+    Experiment {
+        draws: 4,
+        laws: ["euclidean", "const-pullback", "natural"].iter().map(|s| s.to_string()).collect(),
+        cases: Cases::JointGain { sigma: 0.1, multipliers: (-2..=4).map(|k| 10f64.powi(k)).collect() },
+        plant: friction_plant(),
+        joint_adaptation: Some(joint_adaptation(&["adapted"])),
+        ..base("friction-gains", "RMS error versus the joint parameters' gain, as a multiple of the links' (ours)")
+    }
+}
+
 /// A built-in experiment by name.
 ///
 /// # Errors
@@ -146,6 +268,10 @@ pub fn built_in(name: &str) -> Result<Experiment, ExperimentError> {
         "fig2" => Ok(fig2()),
         "fig3" => Ok(fig3()),
         "gains" => Ok(gains()),
+        "friction" => Ok(friction()),
+        "friction-noise" => Ok(friction_noise()),
+        "friction-delay" => Ok(friction_delay()),
+        "friction-gains" => Ok(friction_gains()),
         _ => Err(ExperimentError::UnknownExperiment { name: name.to_string(), known: BUILT_IN.join(", ") }),
     }
 }

@@ -364,16 +364,14 @@ impl JointAdaptationSpec {
         Ok(())
     }
 
-    /// Adds every joint's parameters to `adaptation` (mode `Adapted`), with
-    /// the law's separate joint gain times `multiplier` (the gain grid's
-    /// factor) if one is given, else the links' gain.
+    /// Adds every joint's parameters to `adaptation` (mode `Adapted`) with
+    /// gain `1/gamma_J = joint_inv_gamma`.
     ///
     /// # Errors
     /// A message (for example a non-positive guess under the natural law,
     /// naming the joint).
-    pub fn attach(&self, adaptation: Adaptation, estimate: &Model, multiplier: f64) -> Result<Adaptation, String> {
+    pub fn attach(&self, adaptation: Adaptation, estimate: &Model, joint_inv_gamma: f64) -> Result<Adaptation, String> {
         let joints: Vec<usize> = (0..estimate.nv()).collect();
-        let g = self.inv_gamma.get(adaptation.law().name()).map(|g| g * multiplier);
-        adaptation.with_joints(&joints, self.selection()?, estimate, g).map_err(|e| e.to_string())
+        adaptation.with_joints(&joints, self.selection()?, estimate, Some(joint_inv_gamma)).map_err(|e| e.to_string())
     }
 }

@@ -135,6 +135,15 @@ pub enum Cases {
         /// Delays in whole control ticks (>= 0).
         ticks: Vec<i64>,
     },
+    /// The gain of the joint parameters, as multiples of each law's own
+    /// `1/gamma` (1: one gain for links and joints), at one noise level
+    /// `sigma`; needs `joint_adaptation`. Every multiple uses the same draws.
+    JointGain {
+        /// Noise of the initial estimate.
+        sigma: f64,
+        /// Multiples of the law's gain (> 0).
+        multipliers: Vec<f64>,
+    },
 }
 
 /// A uniform solid payload.
@@ -333,6 +342,17 @@ impl Experiment {
                     return Err(self.invalid(format!("delay {t} ticks: a delay must be non-negative")));
                 }
             }
+            Cases::JointGain { sigma, multipliers } => {
+                self.check_sigma(*sigma)?;
+                if multipliers.is_empty() || multipliers.iter().any(|m| !(m.is_finite() && *m > 0.0)) {
+                    return Err(self.invalid(format!(
+                        "joint gain multipliers {multipliers:?} must be a non-empty list of positive numbers"
+                    )));
+                }
+                if self.joint_adaptation.is_none() {
+                    return Err(self.invalid("joint gain cases need a `joint_adaptation` section"));
+                }
+            }
         }
         self.plant.validate().map_err(|e| self.invalid(e))?;
         if let Some(j) = &self.joint_adaptation {
@@ -383,7 +403,7 @@ impl Experiment {
     pub fn is_realistic(&self) -> bool {
         !self.plant.is_ideal()
             || self.joint_adaptation.is_some()
-            || matches!(self.cases, Cases::Sensing { .. } | Cases::Delay { .. })
+            || matches!(self.cases, Cases::Sensing { .. } | Cases::Delay { .. } | Cases::JointGain { .. })
     }
 
     /// Checks the settings that depend on the robot: lengths of per-joint

@@ -39,6 +39,9 @@ pub struct Trial {
     pub noise_deg: f64,
     /// Control delay (ticks).
     pub delay_ticks: usize,
+    /// The gain `1/gamma_J` of the joint parameters, when they are adapted
+    /// (0 otherwise).
+    pub joint_inv_gamma: f64,
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a fixed, well-mixed hash of the
@@ -62,6 +65,8 @@ struct CaseInfo {
     sigma: f64,
     noise_deg: f64,
     delay_ticks: usize,
+    /// The joint gain as a multiple of the law's gain, if the case sets it.
+    joint_gain: Option<f64>,
     seed_case: usize,
 }
 
@@ -73,6 +78,7 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
         sigma,
         noise_deg: base_noise,
         delay_ticks: base_delay,
+        joint_gain: None,
         seed_case,
     };
     match &exp.cases {
@@ -90,6 +96,23 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
                 CaseInfo { delay_ticks: t, ..plain(format!("delay {t} ticks"), *sigma, 0) }
             })
             .collect(),
+        Cases::JointGain { sigma, multipliers } => multipliers
+            .iter()
+            .map(|&m| CaseInfo { joint_gain: Some(m), ..plain(format!("joint gain x{m}"), *sigma, 0) })
+            .collect(),
+    }
+}
+
+/// The joint gain of a trial of `law` with link gain `inv_gamma` (grid
+/// multiple `mult` of the law's base gain) in mode `mode`: the case's
+/// multiple of the link gain, or the experiment's separate joint gain (times
+/// the grid multiple), or the link gain; 0 unless the joints are adapted.
+fn joint_gain(exp: &Experiment, case: &CaseInfo, law: AdaptationLaw, inv_gamma: f64, mult: f64, mode: JointMode) -> f64 {
+    let Some(spec) = exp.joint_adaptation.as_ref().filter(|_| mode == JointMode::Adapted) else { return 0.0 };
+    match (case.joint_gain, spec.inv_gamma.get(law.name())) {
+        (Some(m), _) => inv_gamma * m,
+        (None, Some(g)) => g * mult,
+        (None, None) => inv_gamma,
     }
 }
 
@@ -132,6 +155,7 @@ pub fn enumerate(exp: &Experiment) -> Result<Vec<Trial>, ExperimentError> {
                             joint_mode,
                             noise_deg: case.noise_deg,
                             delay_ticks: case.delay_ticks,
+                            joint_inv_gamma: joint_gain(exp, case, law, inv_gamma, *mult, joint_mode),
                         });
                     }
                 }
@@ -165,7 +189,7 @@ pub fn models(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<(Model, 
         j.apply(&mut robot, "plant.joints").map_err(fail)?;
     }
     let (truth, mut estimate, redraws) = match &exp.cases {
-        Cases::Noise { .. } | Cases::Sensing { .. } | Cases::Delay { .. } => {
+        Cases::Noise { .. } | Cases::Sensing { .. } | Cases::Delay { .. } | Cases::JointGain { .. } => {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(trial.seed);
             let (estimate, redraws) = perturbed_estimate(&robot, &links, trial.sigma, &mut rng);
             (robot, estimate, redraws)
@@ -210,9 +234,7 @@ pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<Trial
     let mut adaptation =
         Adaptation::new(trial.law, trial.inv_gamma, &estimate, &links).map_err(|e| fail(e.to_string()))?;
     if let (JointMode::Adapted, Some(j)) = (trial.joint_mode, &exp.joint_adaptation) {
-        let base = exp.inv_gamma(trial.law);
-        let multiplier = if base > 0.0 { trial.inv_gamma / base } else { 1.0 };
-        adaptation = j.attach(adaptation, &estimate, multiplier).map_err(fail)?;
+        adaptation = j.attach(adaptation, &estimate, trial.joint_inv_gamma).map_err(fail)?;
     }
     let law = exp.control_law(robot.nv());
     let mut controller = AdaptiveController::new(law, adaptation, estimate, 1.0 / config.control_rate)
