@@ -7,12 +7,15 @@ cargo xtask <command>
 
 Commands:
   help        print this help
-  sweep       run experiments: [--experiment fig1|fig2|fig3|gains|all|FILE.toml] [--draws N]
+  sweep       run experiments: [--experiment NAME|all|FILE.toml] [--draws N]
               [--quick] [--threads N] [--shard K/N] [--out DIR]  (resumable)
   merge       join the shards of `sweep --shard K/N` runs: [--experiment ...] [--out DIR]
   plot        render the figures from the sweeps' CSV files: [--out DIR]
   reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--out DIR]
   show NAME   print a built-in experiment as TOML
+
+Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
+friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
 
 Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild
 and run themselves in release mode.

@@ -28,14 +28,15 @@ enum Command {
     Reproduce(ReproduceArgs),
     /// Print an experiment as TOML (a starting point for your own).
     Show {
-        /// Built-in name (fig1, fig2, fig3, gains).
+        /// Built-in name (fig1, fig2, fig3, gains, friction, friction-noise, friction-delay, friction-gains).
         name: String,
     },
 }
 
 #[derive(Args, Debug)]
 struct SelectArgs {
-    /// fig1, fig2, fig3, gains, all, or a path to an experiment TOML file.
+    /// A built-in experiment (fig1, fig2, fig3, gains, friction, friction-noise,
+    /// friction-delay, friction-gains), all, or a path to an experiment TOML file.
     #[arg(long, short, default_value = "all")]
     experiment: String,
     /// Use the reduced `--quick` version of the built-in experiments.

@@ -364,7 +364,10 @@ pub fn simulate(
             }
         }
         if let Some(e) = failed {
-            termination = Termination::Diverged { t, reason: format!("plant: {e}") };
+            // A plant error after a blow-up is the blow-up, not the model.
+            let finite = plant.q().iter().chain(plant.qd()).all(|x| x.is_finite());
+            let reason = if finite { format!("plant: {e}") } else { "the plant state is not finite".to_string() };
+            termination = Termination::Diverged { t, reason };
             break;
         }
     }

@@ -193,11 +193,7 @@ fn friction_plant() -> PlantSpec {
 fn realistic_plant(noise_deg: f64) -> PlantSpec {
     PlantSpec {
         torque_limits: TorqueLimits::Named("urdf".into()),
-        sensing: Some(SensingSpec {
-            resolution_deg: WAM_ENCODER_RESOLUTION_DEG,
-            noise_deg,
-            velocity_cutoff_hz: 50.0,
-        }),
+        sensing: Some(SensingSpec { resolution_deg: WAM_ENCODER_RESOLUTION_DEG, noise_deg, velocity_cutoff_hz: 50.0 }),
         ..friction_plant()
     }
 }

@@ -580,8 +580,252 @@ pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
             let _ = writeln!(s, "Wall time summed over trials (each on one worker thread): {total:.1} s.\n");
         }
     }
+    let friction = friction_section(out)?;
+    if !friction.0.is_empty() {
+        s += &friction.0;
+        claims.extend(friction.1);
+    }
     let _ = writeln!(s, "## The paper's claims, checked\n\n{}", claims_table(&claims));
     Ok(s)
+}
+
+/// One row of the `trials.csv` of a friction experiment: the columns the
+/// summary needs, with the extra ones.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrictionRow {
+    /// The common columns.
+    pub trial: TrialRow,
+    /// `none`, `fixed` or `adapted`.
+    pub joint_params: String,
+    /// The joint parameters' gain.
+    pub joint_inv_gamma: f64,
+    /// The smallest adapted joint parameter over the run, if adapted.
+    pub min_joint_param: Option<f64>,
+    /// Fraction of ticks saturated.
+    pub saturated_frac: f64,
+    /// Encoder noise (deg).
+    pub noise_deg: f64,
+    /// Delay (ticks).
+    pub delay_ticks: usize,
+}
+
+/// Reads the `trials.csv` of an experiment with the extra columns.
+///
+/// # Errors
+/// [`ExperimentError::Csv`] naming the file, line and column.
+pub fn read_friction_trials(path: &Path) -> Result<Vec<FrictionRow>, ExperimentError> {
+    let trials = read_trials(path)?;
+    let (header, rows) = read_csv(path)?;
+    let c = Columns { path, header };
+    trials
+        .into_iter()
+        .zip(&rows)
+        .map(|(trial, (line, r))| {
+            let min: String = c.get(r, *line, "min_joint_param")?;
+            let min_joint_param = if min.is_empty() {
+                None
+            } else {
+                Some(min.parse().map_err(|_| ExperimentError::Csv {
+                    path: path.to_path_buf(),
+                    line: *line,
+                    message: format!("column `min_joint_param`: cannot parse `{min}`"),
+                })?)
+            };
+            Ok(FrictionRow {
+                trial,
+                joint_params: c.get(r, *line, "joint_params")?,
+                joint_inv_gamma: c.get(r, *line, "joint_inv_gamma")?,
+                min_joint_param,
+                saturated_frac: c.get(r, *line, "saturated_frac")?,
+                noise_deg: c.get(r, *line, "noise_deg")?,
+                delay_ticks: c.get(r, *line, "delay_ticks")?,
+            })
+        })
+        .collect()
+}
+
+/// Statistics of friction trials grouped by case, sigma, law and joint mode.
+struct FrictionGroup {
+    case: String,
+    sigma: f64,
+    law: String,
+    mode: String,
+    trials: usize,
+    diverged: usize,
+    rms: Stats,
+    rms_last: Stats,
+    inconsistent: f64,
+    min_joint: Option<f64>,
+    saturated: f64,
+}
+
+fn friction_groups(rows: &[FrictionRow]) -> Vec<FrictionGroup> {
+    type Key = (String, u64, (usize, String), String);
+    let mut map: BTreeMap<Key, Vec<&FrictionRow>> = BTreeMap::new();
+    for r in rows {
+        let t = &r.trial;
+        map.entry((t.case.clone(), t.sigma.to_bits(), law_order(&t.law), r.joint_params.clone())).or_default().push(r);
+    }
+    let mut out: Vec<FrictionGroup> = map
+        .into_iter()
+        .map(|((case, s, law, mode), rs)| {
+            let ok: Vec<&&FrictionRow> = rs.iter().filter(|r| !r.trial.diverged).collect();
+            FrictionGroup {
+                case,
+                sigma: f64::from_bits(s),
+                law: law.1,
+                mode,
+                trials: rs.len(),
+                diverged: rs.len() - ok.len(),
+                rms: stats(&ok.iter().map(|r| r.trial.rms_deg).collect::<Vec<_>>()),
+                rms_last: stats(&ok.iter().map(|r| r.trial.rms_last_round_deg).collect::<Vec<_>>()),
+                inconsistent: rs.iter().map(|r| r.trial.frac_inconsistent).sum::<f64>() / rs.len() as f64,
+                min_joint: rs.iter().filter_map(|r| r.min_joint_param).reduce(f64::min),
+                saturated: rs.iter().map(|r| r.saturated_frac).sum::<f64>() / rs.len() as f64,
+            }
+        })
+        .collect();
+    // Cases in the order they were run (numeric where they are numbers).
+    out.sort_by(|a, b| {
+        let num = |c: &str| c.split_whitespace().find_map(|w| w.trim_start_matches('x').parse::<f64>().ok());
+        (num(&a.case), a.sigma, law_order(&a.law), a.mode.clone())
+            .partial_cmp(&(num(&b.case), b.sigma, law_order(&b.law), b.mode.clone()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out
+}
+
+fn friction_table(gs: &[FrictionGroup]) -> String {
+    let mut s = String::from(
+        "| case | sigma | law | joint params | trials | diverged | RMS mean | std | median (deg) | last round mean (deg) | inconsistent (% time) | smallest joint parameter | saturated (% ticks) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for g in gs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} | {:.1} |",
+            if g.case.is_empty() { "-" } else { &g.case },
+            g.sigma,
+            g.law,
+            g.mode,
+            g.trials,
+            g.diverged,
+            fmt_stats(&g.rms),
+            if g.rms_last.n == 0 { "-".into() } else { format!("{:.3}", g.rms_last.mean) },
+            100.0 * g.inconsistent,
+            g.min_joint.map_or("-".into(), |m| format!("{m:.3e}")),
+            100.0 * g.saturated
+        );
+    }
+    s
+}
+
+fn mean_of(gs: &[FrictionGroup], law: &str, mode: &str, pick: impl Fn(&FrictionGroup) -> bool) -> Option<f64> {
+    gs.iter().find(|g| g.law == law && g.mode == mode && pick(g)).filter(|g| g.rms.n > 0).map(|g| g.rms.mean)
+}
+
+/// Claims about the friction experiments (ours, issue 8).
+fn friction_claims(main: &[FrictionGroup], gains: &[FrictionGroup], all: &[FrictionRow]) -> Vec<Claim> {
+    let mut claims = Vec::new();
+    let mut sigmas: Vec<f64> = main.iter().map(|g| g.sigma).collect();
+    sigmas.dedup();
+    for (mode, text) in [
+        ("adapted", "Links and joint parameters adapted: Natural below Euclidean and Const. pullback at every sigma"),
+        ("none", "Links only, friction uncompensated: Natural below Euclidean and Const. pullback at every sigma"),
+    ] {
+        let mut holds = Some(!sigmas.is_empty());
+        let mut ev = Vec::new();
+        for &s in &sigmas {
+            let at = |law| mean_of(main, law, mode, |g| g.sigma == s);
+            match (at("natural"), at("euclidean"), at("const-pullback")) {
+                (Some(n), Some(e), Some(c)) => {
+                    holds = holds.map(|h| h && n < e && n < c);
+                    ev.push(format!("sigma {s}: {n:.2} vs {e:.2} / {c:.2}"));
+                }
+                _ => {
+                    holds = None;
+                    ev.push(format!("sigma {s}: a law is missing or all its trials diverged"));
+                }
+            }
+        }
+        claims.push(Claim { source: "friction (ours)", text, holds, evidence: ev.join("; ") });
+    }
+    // Positivity of the joint parameters.
+    let min_of =
+        |law: &str| all.iter().filter(|r| r.trial.law == law).filter_map(|r| r.min_joint_param).reduce(f64::min);
+    let n = min_of("natural");
+    let e = min_of("euclidean");
+    claims.push(Claim {
+        source: "friction (ours)",
+        text: "The natural law keeps every adapted joint parameter positive; the Euclidean law does not always",
+        holds: match (n, e) {
+            (Some(n), Some(e)) => Some(n > 0.0 && e < 0.0),
+            _ => None,
+        },
+        evidence: format!(
+            "smallest adapted joint parameter over all runs: natural {}, Euclidean {}",
+            n.map_or("-".into(), |v| format!("{v:.3e}")),
+            e.map_or("-".into(), |v| format!("{v:.3e}"))
+        ),
+    });
+    // One gain for links and joints.
+    if !gains.is_empty() {
+        let mult = |g: &FrictionGroup| {
+            g.case.split_whitespace().find_map(|w| w.trim_start_matches('x').parse::<f64>().ok()).unwrap_or(1.0)
+        };
+        let mut ev = Vec::new();
+        let mut ratios = Vec::new();
+        for law in ["euclidean", "const-pullback", "natural"] {
+            let at_one = gains.iter().find(|g| g.law == law && mult(g) == 1.0 && g.rms.n > 0).map(|g| g.rms.mean);
+            let best = gains
+                .iter()
+                .filter(|g| g.law == law && g.rms.n > 0 && g.diverged == 0)
+                .map(|g| (g.rms.mean, mult(g)))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let (Some(one), Some((b, m))) = (at_one, best) {
+                ratios.push((law, one / b));
+                ev.push(format!("{law}: {one:.2} at x1, best {b:.2} at x{m}"));
+            }
+        }
+        let r = |l: &str| ratios.iter().find(|(law, _)| *law == l).map(|(_, r)| *r);
+        claims.push(Claim {
+            source: "friction (ours)",
+            text: "One gain serves links and joints for the natural law (its single gain within 1.5x of its best                    joint gain), while the Euclidean law needs a separate, larger joint gain (its single gain more                    than 1.5x worse than its best)",
+            holds: match (r("natural"), r("euclidean")) {
+                (Some(n), Some(e)) => Some(n <= 1.5 && e > 1.5),
+                _ => None,
+            },
+            evidence: ev.join("; "),
+        });
+    }
+    claims
+}
+
+/// The Markdown sections of the friction experiments present under `out`,
+/// and their claims.
+fn friction_section(out: &Path) -> Result<(String, Vec<Claim>), ExperimentError> {
+    let mut s = String::new();
+    let mut main = Vec::new();
+    let mut gains = Vec::new();
+    let mut all = Vec::new();
+    for name in ["friction", "friction-noise", "friction-delay", "friction-gains"] {
+        let path = out.join(name).join("trials.csv");
+        if !path.exists() {
+            continue;
+        }
+        let rows = read_friction_trials(&path)?;
+        let gs = friction_groups(&rows);
+        let _ = writeln!(s, "## {name}\n\n{}", friction_table(&gs));
+        match name {
+            "friction" => main = gs,
+            "friction-gains" => gains = gs,
+            _ => {}
+        }
+        all.extend(rows);
+    }
+    if s.is_empty() {
+        return Ok((s, Vec::new()));
+    }
+    Ok((s, friction_claims(&main, &gains, &all)))
 }
 
 #[cfg(test)]
@@ -634,5 +878,37 @@ mod tests {
             c.iter().map(|c| c.holds).collect::<Vec<_>>(),
             vec![Some(false), Some(false), Some(false), Some(false)]
         );
+    }
+
+    fn friction_row(law: &str, mode: &str, sigma: f64, case: &str, rms: f64, min: Option<f64>) -> FrictionRow {
+        FrictionRow {
+            trial: TrialRow { case: case.into(), ..row(law, sigma, rms, 0.0) },
+            joint_params: mode.into(),
+            joint_inv_gamma: 1.0,
+            min_joint_param: min,
+            saturated_frac: 0.0,
+            noise_deg: 0.0,
+            delay_ticks: 0,
+        }
+    }
+
+    #[test]
+    fn friction_claims_follow_the_numbers() {
+        let mut rows = Vec::new();
+        for (law, a, n) in [("euclidean", 3.0, 5.0), ("const-pullback", 4.0, 20.0), ("natural", 2.0, 15.0)] {
+            rows.push(friction_row(law, "adapted", 0.1, "", a, Some(if law == "euclidean" { -0.1 } else { 0.01 })));
+            rows.push(friction_row(law, "none", 0.1, "", n, None));
+        }
+        let gains = vec![
+            friction_row("euclidean", "adapted", 0.1, "joint gain x1", 3.0, Some(0.01)),
+            friction_row("euclidean", "adapted", 0.1, "joint gain x100", 1.0, Some(0.01)),
+            friction_row("natural", "adapted", 0.1, "joint gain x1", 2.0, Some(0.01)),
+            friction_row("natural", "adapted", 0.1, "joint gain x100", 1.9, Some(0.01)),
+        ];
+        let c = friction_claims(&friction_groups(&rows), &friction_groups(&gains), &rows);
+        let verdicts: Vec<Option<bool>> = c.iter().map(|c| c.holds).collect();
+        // Adapted: natural best; none: natural not best; positivity; one gain.
+        assert_eq!(verdicts, vec![Some(true), Some(false), Some(true), Some(true)], "{c:?}");
+        assert!(c[3].evidence.contains("natural: 2.00 at x1, best 1.90 at x100"), "{}", c[3].evidence);
     }
 }

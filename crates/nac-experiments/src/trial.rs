@@ -107,7 +107,14 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
 /// multiple `mult` of the law's base gain) in mode `mode`: the case's
 /// multiple of the link gain, or the experiment's separate joint gain (times
 /// the grid multiple), or the link gain; 0 unless the joints are adapted.
-fn joint_gain(exp: &Experiment, case: &CaseInfo, law: AdaptationLaw, inv_gamma: f64, mult: f64, mode: JointMode) -> f64 {
+fn joint_gain(
+    exp: &Experiment,
+    case: &CaseInfo,
+    law: AdaptationLaw,
+    inv_gamma: f64,
+    mult: f64,
+    mode: JointMode,
+) -> f64 {
     let Some(spec) = exp.joint_adaptation.as_ref().filter(|_| mode == JointMode::Adapted) else { return 0.0 };
     match (case.joint_gain, spec.inv_gamma.get(law.name())) {
         (Some(m), _) => inv_gamma * m,

@@ -513,6 +513,8 @@ pub(crate) struct Axis {
     minor: Vec<f64>,
     /// Label every tick in powers of ten (for axes spanning many decades).
     sci: bool,
+    /// Category names at given positions (replace the numeric labels there).
+    names: Vec<(f64, String)>,
 }
 
 impl Axis {
@@ -523,6 +525,9 @@ impl Axis {
 
     /// The tick label of `v` on this axis.
     pub(crate) fn label(&self, v: f64) -> String {
+        if let Some((_, name)) = self.names.iter().find(|(x, _)| (x - v).abs() < 1e-9) {
+            return name.clone();
+        }
         if self.sci { fmt_sci(v) } else { fmt_tick(v) }
     }
 }
@@ -552,7 +557,13 @@ pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 /// A linear axis with explicit ticks (those outside `[lo, hi]` are dropped).
 pub(crate) fn lin_axis(lo: f64, hi: f64, ticks: Vec<f64>) -> Axis {
     let major = ticks.into_iter().filter(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12).collect();
-    Axis { lo, hi, log: false, major, minor: Vec::new(), sci: false }
+    Axis { lo, hi, log: false, major, minor: Vec::new(), sci: false, names: Vec::new() }
+}
+
+/// A linear axis whose only ticks are named categories at given positions.
+pub(crate) fn named_axis(lo: f64, hi: f64, names: Vec<(f64, String)>) -> Axis {
+    let major = names.iter().map(|(x, _)| *x).collect();
+    Axis { lo, hi, log: false, major, minor: Vec::new(), sci: false, names }
 }
 
 /// A logarithmic axis over `[lo, hi]` with the ticks of [`log_ticks`].
@@ -563,7 +574,7 @@ pub(crate) fn log_axis(lo: f64, hi: f64, max_labels: usize) -> Axis {
     let sci = decades > 4.01;
     let max_labels = if sci { max_labels.min(decades.floor() as usize + 1) } else { max_labels };
     let (major, minor) = log_ticks(lo, hi, max_labels);
-    Axis { lo, hi, log: true, major, minor, sci }
+    Axis { lo, hi, log: true, major, minor, sci, names: Vec::new() }
 }
 
 /// Draws the grid, ticks and axis descriptions of `chart`.

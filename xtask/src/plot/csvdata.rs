@@ -131,6 +131,50 @@ pub fn read_trials(path: &Path) -> Result<Vec<Trial>, PlotError> {
     })
 }
 
+/// A row of the `trials.csv` of an experiment with joint parameters or the
+/// realistic plant: the common columns and the extra ones
+/// (`nac_experiments::TRIALS_EXTRA_COLUMNS`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExtendedTrial {
+    /// The common columns.
+    pub trial: Trial,
+    /// `joint_params`: `none`, `fixed` or `adapted`.
+    pub joint_params: String,
+    /// `joint_inv_gamma`: the joint parameters' gain (0 when not adapted).
+    pub joint_inv_gamma: f64,
+    /// `noise_deg`: encoder noise (deg).
+    pub noise_deg: f64,
+    /// `delay_ticks`: control delay (ticks).
+    pub delay_ticks: u64,
+}
+
+/// Reads and validates the `trials.csv` of an extended experiment (the
+/// common columns as [`read_trials`] and the extra ones).
+pub fn read_extended_trials(path: &Path) -> Result<Vec<ExtendedTrial>, PlotError> {
+    let trials = read_trials(path)?;
+    let mut table = Table::open(path)?;
+    let mode = table.column("joint_params")?;
+    let gain = table.column("joint_inv_gamma")?;
+    let noise = table.column("noise_deg")?;
+    let delay = table.column("delay_ticks")?;
+    let mut k = 0;
+    table.rows(|row| {
+        let joint_params = row.text(mode).to_owned();
+        if !["none", "fixed", "adapted"].contains(&joint_params.as_str()) {
+            return Err(row.invalid(mode, "must be `none`, `fixed` or `adapted`"));
+        }
+        let out = ExtendedTrial {
+            trial: trials[k].clone(),
+            joint_params,
+            joint_inv_gamma: row.non_negative(gain)?,
+            noise_deg: row.non_negative(noise)?,
+            delay_ticks: row.integer(delay)?,
+        };
+        k += 1;
+        Ok(out)
+    })
+}
+
 /// Reads and validates `rounds.csv`. An absent file is [`PlotError::MissingFile`].
 pub fn read_rounds(path: &Path) -> Result<Vec<Round>, PlotError> {
     let mut table = Table::open(path)?;

@@ -12,6 +12,8 @@
 //! | `fig2`  | `rounds.csv` (+ `trials.csv` if present)      | `fig2.{png,svg}`                         |
 //! | `fig3`  | `rounds.csv`, `timeseries.csv` (+ `trials.csv` if present) | `fig3.{png,svg}`            |
 //! | `gains` | `trials.csv`                                  | `gains.{png,svg}`                        |
+//! | `friction` | `trials.csv` (with the extra columns)      | `friction.{png,svg}`                     |
+//! | `friction-noise`, `-delay`, `-gains` | `trials.csv` (with the extra columns) | `<folder>.{png,svg}` |
 //!
 //! The column layout of each file is described in [`csvdata`]. Columns are
 //! found by header name, so extra columns are ignored. Every error names the
@@ -38,6 +40,7 @@ mod common;
 mod fig1;
 mod fig2;
 mod fig3;
+mod friction;
 mod gains;
 
 use std::path::{Path, PathBuf};
@@ -225,11 +228,28 @@ pub enum Experiment {
     Fig3,
     /// Sensitivity of the tracking error to the adaptation gain `1/gamma`.
     Gains,
+    /// Links only vs. links and joint parameters with friction and armature.
+    Friction,
+    /// Tracking error vs. encoder noise on the realistic plant.
+    FrictionNoise,
+    /// Tracking error vs. control delay on the realistic plant.
+    FrictionDelay,
+    /// Tracking error vs. the joint parameters' gain.
+    FrictionGains,
 }
 
 impl Experiment {
     /// All experiments, in the order [`plot_all`] renders them.
-    pub const ALL: [Experiment; 4] = [Experiment::Fig1, Experiment::Fig2, Experiment::Fig3, Experiment::Gains];
+    pub const ALL: [Experiment; 8] = [
+        Experiment::Fig1,
+        Experiment::Fig2,
+        Experiment::Fig3,
+        Experiment::Gains,
+        Experiment::Friction,
+        Experiment::FrictionNoise,
+        Experiment::FrictionDelay,
+        Experiment::FrictionGains,
+    ];
 
     /// The folder name under the output directory (`fig1`, ..., `gains`).
     pub fn dir_name(self) -> &'static str {
@@ -238,6 +258,10 @@ impl Experiment {
             Experiment::Fig2 => "fig2",
             Experiment::Fig3 => "fig3",
             Experiment::Gains => "gains",
+            Experiment::Friction => "friction",
+            Experiment::FrictionNoise => "friction-noise",
+            Experiment::FrictionDelay => "friction-delay",
+            Experiment::FrictionGains => "friction-gains",
         }
     }
 }
@@ -268,6 +292,10 @@ pub fn plot_experiment(out_dir: &Path, experiment: Experiment) -> Result<Vec<Pat
         Experiment::Fig2 => fig2::render(&dir),
         Experiment::Fig3 => fig3::render(&dir),
         Experiment::Gains => gains::render(&dir),
+        Experiment::Friction => friction::render_friction(&dir),
+        Experiment::FrictionNoise => friction::render_sweep(&dir, "noise"),
+        Experiment::FrictionDelay => friction::render_sweep(&dir, "delay"),
+        Experiment::FrictionGains => friction::render_sweep(&dir, "gains"),
     }
 }
 
@@ -332,7 +360,8 @@ pub fn run_plot(args: &[String]) -> Result<(), String> {
     let out_dir = out_dir.unwrap_or_else(default_out_dir);
     let written = plot_all(&out_dir).map_err(|e| e.to_string())?;
     if written.is_empty() {
-        return Err(format!("nothing to plot: none of fig1, fig2, fig3, gains exists under {}", out_dir.display()));
+        let names: Vec<&str> = Experiment::ALL.iter().map(|e| e.dir_name()).collect();
+        return Err(format!("nothing to plot: none of {} exists under {}", names.join(", "), out_dir.display()));
     }
     for path in &written {
         println!("{}", path.display());
