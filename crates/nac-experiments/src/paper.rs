@@ -172,6 +172,14 @@ fn joint_guess() -> JointValues {
     JointValues { armature: PerJoint::All(0.01), viscous: PerJoint::All(0.01), coulomb: PerJoint::All(0.01) }
 }
 
+/// The laws of the friction experiments: the paper's four and the natural
+/// law's retraction step, which keeps joint parameters positive at any gain.
+fn friction_laws() -> Vec<String> {
+    let mut l = laws();
+    l.push("natural-retraction".into());
+    l
+}
+
 fn joint_adaptation(modes: &[&str]) -> JointAdaptationSpec {
     JointAdaptationSpec {
         modes: modes.iter().map(|s| s.to_string()).collect(),
@@ -207,6 +215,7 @@ fn realistic_plant(noise_deg: f64) -> PlantSpec {
 pub fn friction() -> Experiment {
     Experiment {
         draws: 10,
+        laws: friction_laws(),
         cases: Cases::Noise { sigmas: vec![0.1, 0.4] },
         plant: friction_plant(),
         joint_adaptation: Some(joint_adaptation(&["none", "adapted"])),
@@ -220,6 +229,7 @@ pub fn friction() -> Experiment {
 pub fn friction_noise() -> Experiment {
     Experiment {
         draws: 6,
+        laws: friction_laws(),
         cases: Cases::Sensing { sigma: 0.1, noise_deg: vec![0.0, 0.005, 0.02, 0.05, 0.1] },
         plant: realistic_plant(0.0),
         joint_adaptation: Some(joint_adaptation(&["adapted"])),
@@ -233,6 +243,7 @@ pub fn friction_noise() -> Experiment {
 pub fn friction_delay() -> Experiment {
     Experiment {
         draws: 6,
+        laws: friction_laws(),
         cases: Cases::Delay { sigma: 0.1, ticks: vec![0, 1, 2, 4, 8] },
         plant: realistic_plant(0.005),
         joint_adaptation: Some(joint_adaptation(&["adapted"])),
@@ -246,7 +257,7 @@ pub fn friction_delay() -> Experiment {
 pub fn friction_gains() -> Experiment {
     Experiment {
         draws: 4,
-        laws: ["euclidean", "const-pullback", "natural"].iter().map(|s| s.to_string()).collect(),
+        laws: ["euclidean", "const-pullback", "natural", "natural-retraction"].iter().map(|s| s.to_string()).collect(),
         cases: Cases::JointGain { sigma: 0.1, multipliers: (-2..=4).map(|k| 10f64.powi(k)).collect() },
         plant: friction_plant(),
         joint_adaptation: Some(joint_adaptation(&["adapted"])),

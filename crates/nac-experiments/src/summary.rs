@@ -749,22 +749,31 @@ fn friction_claims(main: &[FrictionGroup], gains: &[FrictionGroup], all: &[Frict
         }
         claims.push(Claim { source: "friction (ours)", text, holds, evidence: ev.join("; ") });
     }
-    // Positivity of the joint parameters.
-    let min_of =
-        |law: &str| all.iter().filter(|r| r.trial.law == law).filter_map(|r| r.min_joint_param).reduce(f64::min);
-    let n = min_of("natural");
-    let e = min_of("euclidean");
+    // Positivity of the joint parameters: the retraction in every trial, the
+    // Euler step (which can overshoot once a run has blown up) in trials
+    // that completed.
+    let min_of = |law: &str, completed_only: bool| {
+        all.iter()
+            .filter(|r| r.trial.law == law && !(completed_only && r.trial.diverged))
+            .filter_map(|r| r.min_joint_param)
+            .reduce(f64::min)
+    };
+    let (retr, euler, e) = (min_of("natural-retraction", false), min_of("natural", true), min_of("euclidean", false));
+    let fmt = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.3e}"));
     claims.push(Claim {
         source: "friction (ours)",
-        text: "The natural law keeps every adapted joint parameter positive; the Euclidean law does not always",
-        holds: match (n, e) {
-            (Some(n), Some(e)) => Some(n > 0.0 && e < 0.0),
+        text: "The natural law keeps every adapted joint parameter positive (retraction step: in every trial; \
+               Euler step: in every completed trial); the Euclidean law does not always",
+        holds: match (retr, euler, e) {
+            (Some(r), Some(n), Some(e)) => Some(r > 0.0 && n > 0.0 && e < 0.0),
             _ => None,
         },
         evidence: format!(
-            "smallest adapted joint parameter over all runs: natural {}, Euclidean {}",
-            n.map_or("-".into(), |v| format!("{v:.3e}")),
-            e.map_or("-".into(), |v| format!("{v:.3e}"))
+            "smallest adapted joint parameter: natural (retraction) {}, natural (Euler, completed trials) {}, \
+             Euclidean {}",
+            fmt(retr),
+            fmt(euler),
+            fmt(e)
         ),
     });
     // One gain for links and joints.
@@ -789,7 +798,9 @@ fn friction_claims(main: &[FrictionGroup], gains: &[FrictionGroup], all: &[Frict
         let r = |l: &str| ratios.iter().find(|(law, _)| *law == l).map(|(_, r)| *r);
         claims.push(Claim {
             source: "friction (ours)",
-            text: "One gain serves links and joints for the natural law (its single gain within 1.5x of its best                    joint gain), while the Euclidean law needs a separate, larger joint gain (its single gain more                    than 1.5x worse than its best)",
+            text: "One gain serves links and joints for the natural law (its single gain within 1.5x of its best joint \
+                   gain), while the Euclidean law needs a separate, larger joint gain (its single gain more than \
+                   1.5x worse than its best)",
             holds: match (r("natural"), r("euclidean")) {
                 (Some(n), Some(e)) => Some(n <= 1.5 && e > 1.5),
                 _ => None,
@@ -895,7 +906,13 @@ mod tests {
     #[test]
     fn friction_claims_follow_the_numbers() {
         let mut rows = Vec::new();
-        for (law, a, n) in [("euclidean", 3.0, 5.0), ("const-pullback", 4.0, 20.0), ("natural", 2.0, 15.0)] {
+        let laws = [
+            ("euclidean", 3.0, 5.0),
+            ("const-pullback", 4.0, 20.0),
+            ("natural", 2.0, 15.0),
+            ("natural-retraction", 2.1, 16.0),
+        ];
+        for (law, a, n) in laws {
             rows.push(friction_row(law, "adapted", 0.1, "", a, Some(if law == "euclidean" { -0.1 } else { 0.01 })));
             rows.push(friction_row(law, "none", 0.1, "", n, None));
         }

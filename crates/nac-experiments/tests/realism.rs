@@ -33,6 +33,7 @@ fn run_to(exp: &Experiment, out: &Path) -> String {
 fn friction_trials_have_the_extra_columns_and_every_mode() {
     let mut exp = short(paper::friction());
     exp.cases = Cases::Noise { sigmas: vec![0.1] };
+    exp.laws.truncate(4);
     let out = tmp("modes");
     let text = run_to(&exp, &out);
     let mut lines = text.lines();
