@@ -141,6 +141,11 @@ pub struct AdaptiveController {
     /// `s(qd_j)` of the current tick, computed once for the friction
     /// compensation and the Coulomb entries of `b`.
     signs: Vec<f64>,
+    /// Whether the tick compensates friction (the estimate has friction or
+    /// friction is adapted; only the adaptation changes the estimate).
+    compensate_friction: bool,
+    /// Whether the tick needs `s(qd)` (friction compensated or joints adapted).
+    needs_signs: bool,
     sign: SignFunction,
 }
 
@@ -201,6 +206,8 @@ impl AdaptiveController {
                 Resolved::ComputedTorque { kp, kv, p_lower }
             }
         };
+        let compensate_friction = adaptation.adapts_friction() || estimate.has_friction();
+        let needs_signs = adaptation.adapts_joints() || estimate.has_friction();
         Ok(Self {
             law,
             resolved,
@@ -217,6 +224,8 @@ impl AdaptiveController {
             b: vec![0.0; 13 * n],
             u: vec![0.0; n],
             signs: vec![0.0; n],
+            compensate_friction,
+            needs_signs,
             sign: Self::DEFAULT_FRICTION_SIGN,
         })
     }
@@ -309,7 +318,7 @@ impl AdaptiveController {
             self.e[i] = q[i] - desired.q[i];
             self.ed[i] = qd[i] - desired.qd[i];
         }
-        if self.adaptation.adapts_joints() || self.estimate.has_friction() {
+        if self.needs_signs {
             for (s, v) in self.signs.iter_mut().zip(qd) {
                 *s = self.sign.eval(*v);
             }
@@ -391,7 +400,7 @@ impl AdaptiveController {
                 self.joint_signal(qd, JointSignal::ComputedTorque(qdd));
             }
         }
-        if self.adaptation.adapts_friction() || self.estimate.has_friction() {
+        if self.compensate_friction {
             // u += Fv_hat qd + Fc_hat s(qd), the joint_regressor's friction columns.
             for j in 0..n {
                 let p = self.estimate.joint_params(j);
