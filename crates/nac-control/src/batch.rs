@@ -46,6 +46,9 @@ pub struct BatchPlant<const K: usize> {
     k_v: [Vec<Lane<K>>; 4],
     q_tmp: Vec<Lane<K>>,
     v_tmp: Vec<Lane<K>>,
+    /// The state at the start of the step (restored in failed lanes).
+    q_start: Vec<Lane<K>>,
+    qd_start: Vec<Lane<K>>,
     errors: [Option<DynamicsError>; K],
 }
 
@@ -87,6 +90,8 @@ impl<const K: usize> BatchPlant<K> {
             k_v: [z(), z(), z(), z()],
             q_tmp: z(),
             v_tmp: z(),
+            q_start: z(),
+            qd_start: z(),
             errors: std::array::from_fn(|_| None),
         };
         for (l, p) in plants.iter().enumerate() {
@@ -191,9 +196,24 @@ impl<const K: usize> BatchPlant<K> {
 
     /// Advances every lane by `dt` with its torque held, as [`Plant::step`]
     /// does for one trial. Returns the lanes whose dynamics failed (their
-    /// errors in [`BatchPlant::lane_error`]); their states are then
-    /// meaningless, the other lanes' are exact.
+    /// errors in [`BatchPlant::lane_error`]); as with [`Plant::step`], their
+    /// states are left where the step started.
     pub fn step(&mut self, dt: f64) -> LaneMask {
+        self.q_start.copy_from_slice(&self.q);
+        self.qd_start.copy_from_slice(&self.qd);
+        let failed = self.advance(dt);
+        if !failed.is_empty() {
+            for l in (0..K).filter(|&l| failed.contains(l)) {
+                for j in 0..self.nv() {
+                    self.q[j].0[l] = self.q_start[j].0[l];
+                    self.qd[j].0[l] = self.qd_start[j].0[l];
+                }
+            }
+        }
+        failed
+    }
+
+    fn advance(&mut self, dt: f64) -> LaneMask {
         let n = self.nv();
         let mut failed = LaneMask::NONE;
         for e in &mut self.errors {
@@ -329,7 +349,10 @@ pub fn simulate_batch<const K: usize>(
             for l in 0..lanes {
                 if running[l] && failed.contains(l) {
                     let e = batch.lane_error(l).cloned().expect("a failed lane has its error");
-                    runs[l].plant_failed(k, &e);
+                    // The state the failing step started from, as a scalar plant keeps it.
+                    batch.state(l, &mut q, &mut qd);
+                    plants[l].set_state(&q, &qd);
+                    runs[l].plant_failed(k, &e, &plants[l]);
                     running[l] = false;
                 }
             }

@@ -196,7 +196,7 @@ pub fn simulate(
             }
         }
         if let Some(e) = failed {
-            run.plant_failed(k, &e);
+            run.plant_failed(k, &e, plant);
             break;
         }
     }
@@ -457,9 +457,13 @@ impl<'a> Episode<'a> {
         true
     }
 
-    /// The plant failed while stepping after control tick `k`.
-    pub(crate) fn plant_failed(&mut self, k: usize, e: &DynamicsError) {
-        self.termination = Termination::Diverged { t: self.time(k), reason: format!("plant: {e}") };
+    /// The plant failed while stepping after control tick `k`; `plant`
+    /// holds the state the failing step started from.
+    pub(crate) fn plant_failed(&mut self, k: usize, e: &DynamicsError, plant: &Plant) {
+        // A plant error after a blow-up is the blow-up, not the model.
+        let finite = plant.q().iter().chain(plant.qd()).all(|x| x.is_finite());
+        let reason = if finite { format!("plant: {e}") } else { "the plant state is not finite".to_string() };
+        self.termination = Termination::Diverged { t: self.time(k), reason };
     }
 
     /// The outcome, with the final estimate's errors to the plant's model.

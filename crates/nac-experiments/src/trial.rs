@@ -2,7 +2,7 @@
 //! seeds, and running one.
 
 use crate::ExperimentError;
-use crate::realism::JointMode;
+use crate::realism::{JointAdaptationSpec, JointMode};
 use crate::spec::{Cases, Experiment};
 use nac_control::{
     Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimConfig, SimOutcome, perturbed_estimate,
@@ -40,6 +40,9 @@ pub struct Trial {
     pub noise_deg: f64,
     /// Control delay (ticks).
     pub delay_ticks: usize,
+    /// The gain `1/gamma_J` of the joint parameters, when they are adapted
+    /// (0 otherwise).
+    pub joint_inv_gamma: f64,
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): a fixed, well-mixed hash of the
@@ -64,6 +67,8 @@ struct CaseInfo {
     sigma: f64,
     noise_deg: f64,
     delay_ticks: usize,
+    /// The joint gain as a multiple of the law's gain, if the case sets it.
+    joint_gain: Option<f64>,
     seed_case: usize,
 }
 
@@ -75,6 +80,7 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
         sigma,
         noise_deg: base_noise,
         delay_ticks: base_delay,
+        joint_gain: None,
         seed_case,
     };
     match &exp.cases {
@@ -92,6 +98,30 @@ fn cases(exp: &Experiment) -> Vec<CaseInfo> {
                 CaseInfo { delay_ticks: t, ..plain(format!("delay {t} ticks"), *sigma, 0) }
             })
             .collect(),
+        Cases::JointGain { sigma, multipliers } => multipliers
+            .iter()
+            .map(|&m| CaseInfo { joint_gain: Some(m), ..plain(format!("joint gain x{m}"), *sigma, 0) })
+            .collect(),
+    }
+}
+
+/// The joint gain of a trial of `law` with link gain `inv_gamma` (grid
+/// multiple `mult` of the law's base gain) in mode `mode`: the case's
+/// multiple of the link gain, or the experiment's separate joint gain (times
+/// the grid multiple), or the link gain; 0 unless the joints are adapted.
+fn joint_gain(
+    joint_adaptation: Option<&JointAdaptationSpec>,
+    case: &CaseInfo,
+    law: AdaptationLaw,
+    inv_gamma: f64,
+    mult: f64,
+    mode: JointMode,
+) -> f64 {
+    let Some(spec) = joint_adaptation.filter(|_| mode == JointMode::Adapted) else { return 0.0 };
+    match (case.joint_gain, spec.inv_gamma.get(law.name())) {
+        (Some(m), _) => inv_gamma * m,
+        (None, Some(g)) => g * mult,
+        (None, None) => inv_gamma,
     }
 }
 
@@ -114,6 +144,7 @@ pub struct TrialSpace {
     laws: Vec<AdaptationLaw>,
     adaptive: Vec<AdaptationLaw>,
     modes: Vec<JointMode>,
+    joint_adaptation: Option<JointAdaptationSpec>,
     draws: usize,
     /// Trials of a case at the first multiplier, and at each other one.
     first_block: usize,
@@ -168,6 +199,7 @@ impl TrialSpace {
             laws,
             adaptive,
             modes,
+            joint_adaptation: exp.joint_adaptation.clone(),
             draws: exp.draws,
             first_block,
             other_block,
@@ -226,6 +258,7 @@ impl TrialSpace {
             joint_mode,
             noise_deg: case.noise_deg,
             delay_ticks: case.delay_ticks,
+            joint_inv_gamma: joint_gain(self.joint_adaptation.as_ref(), case, law, inv_gamma, self.grid[g], joint_mode),
         })
     }
 }
@@ -264,7 +297,7 @@ pub fn models(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<(Model, 
         j.apply(&mut robot, "plant.joints").map_err(fail)?;
     }
     let (truth, mut estimate, redraws) = match &exp.cases {
-        Cases::Noise { .. } | Cases::Sensing { .. } | Cases::Delay { .. } => {
+        Cases::Noise { .. } | Cases::Sensing { .. } | Cases::Delay { .. } | Cases::JointGain { .. } => {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(trial.seed);
             let (estimate, redraws) = perturbed_estimate(&robot, &links, trial.sigma, &mut rng);
             (robot, estimate, redraws)
@@ -320,9 +353,7 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
     let mut adaptation =
         Adaptation::new(trial.law, trial.inv_gamma, &estimate, &links).map_err(|e| fail(e.to_string()))?;
     if let (JointMode::Adapted, Some(j)) = (trial.joint_mode, &exp.joint_adaptation) {
-        let base = exp.inv_gamma(trial.law);
-        let multiplier = if base > 0.0 { trial.inv_gamma / base } else { 1.0 };
-        adaptation = j.attach(adaptation, &estimate, multiplier).map_err(fail)?;
+        adaptation = j.attach(adaptation, &estimate, trial.joint_inv_gamma).map_err(fail)?;
     }
     let law = exp.control_law(robot.nv());
     let mut controller = AdaptiveController::new(law, adaptation, estimate, 1.0 / config.control_rate)
@@ -447,6 +478,14 @@ mod tests {
                                 joint_mode,
                                 noise_deg: case.noise_deg,
                                 delay_ticks: case.delay_ticks,
+                                joint_inv_gamma: joint_gain(
+                                    exp.joint_adaptation.as_ref(),
+                                    case,
+                                    law,
+                                    if adaptive { exp.inv_gamma(law) * mult } else { 0.0 },
+                                    *mult,
+                                    joint_mode,
+                                ),
                             });
                         }
                     }
