@@ -13,6 +13,8 @@ Commands:
   plot        render the figures from the sweeps' CSV files: [--out DIR]
   reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--batch K] [--out DIR]
   show NAME   print a built-in experiment as TOML
+  inspect URDF  what the loader makes of a robot file: joints, masses, consistency
+              margins, centre-of-mass offsets, warnings
 
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
 friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
             release_reexec(&args)
         }
         Some("plot") => report(xtask::plot::run_plot(&args[1..])),
+        Some("inspect") => report(xtask::inspect::run_inspect(&args[1..])),
         Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");

@@ -2,6 +2,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use nac_experiments::robots::{ForRobot, for_robot, robot_folder_name};
 use nac_experiments::{Experiment, RunOptions, Shard, load_robot, merge, paper, run, summary};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -22,8 +23,9 @@ struct Cli {
 enum Command {
     /// Run experiments (resumable: trials already written are kept and skipped).
     Sweep(SweepArgs),
-    /// Join the shards written by `sweep --shard K/N` into the main output.
-    Merge(SelectArgs),
+    /// Join the shards written by `sweep --shard K/N` into the main output
+    /// (the configuration is read from the shards).
+    Merge(MergeArgs),
     /// Sweep every experiment, plot, and write summary.md.
     Reproduce(ReproduceArgs),
     /// Print an experiment as TOML (a starting point for your own).
@@ -48,6 +50,39 @@ struct SelectArgs {
     /// Output folder (default target/nac, or target/nac-quick with --quick).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    robot: RobotArgs,
+}
+
+/// Which robot the built-in experiments run on.
+#[derive(Args, Debug, Clone, Default)]
+pub struct RobotArgs {
+    /// Run the built-in experiments on this robot (a URDF file) instead of
+    /// the WAM; results go to OUT/<robot file name>/. Trajectories are
+    /// fitted to its joint limits; experiments with WAM joint values are
+    /// skipped.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// The frame payload experiments place their loads in (default: the
+    /// robot's last moving link).
+    #[arg(long)]
+    pub payload_frame: Option<String>,
+}
+
+#[derive(Args, Debug)]
+struct MergeArgs {
+    /// A built-in experiment name, or all (every one whose shards exist).
+    #[arg(long, short, default_value = "all")]
+    experiment: String,
+    /// Merge in the default output folder of `--quick` runs.
+    #[arg(long)]
+    quick: bool,
+    /// Output folder (default target/nac, or target/nac-quick with --quick).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The robot the shards ran on (its results are under OUT/<robot>/).
+    #[arg(long)]
+    robot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -81,11 +116,114 @@ struct ReproduceArgs {
     /// (1 = scalar plant; 2, 4, 8 or 16). Results are identical for every width.
     #[arg(long, default_value_t = nac_experiments::DEFAULT_BATCH)]
     batch: usize,
+    /// Override the number of random draws per case.
+    #[arg(long)]
+    draws: Option<usize>,
+    #[command(flatten)]
+    robot: RobotArgs,
+}
+
+/// The robot of a run: the WAM (the paper's; results directly under OUT/, as
+/// the docs and tests expect) or another one (results under OUT/<name>/).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotChoice {
+    /// The bundled WAM.
+    Wam,
+    /// Another robot.
+    Other {
+        /// Its path as recorded in the experiments: relative to the
+        /// workspace root when inside it, else absolute.
+        path: String,
+        /// The folder of its results under the output folder.
+        folder: String,
+        /// The payload frame (default: last moving link).
+        payload_frame: Option<String>,
+    },
+}
+
+impl RobotChoice {
+    /// Resolves `--robot` (relative to the current directory) and
+    /// `--payload-frame`.
+    ///
+    /// # Errors
+    /// A message if the file does not exist.
+    pub fn resolve(robot: Option<&Path>, payload_frame: Option<&str>) -> Result<Self, String> {
+        let Some(p) = robot else {
+            return Ok(RobotChoice::Wam);
+        };
+        let root = workspace_root();
+        let absolute = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            std::env::current_dir().map_err(|e| e.to_string())?.join(p)
+        };
+        let canonical = absolute.canonicalize().map_err(|e| format!("--robot {}: {e}", p.display()))?;
+        let wam = root.join(paper::WAM_URDF).canonicalize().ok();
+        if wam.as_ref() == Some(&canonical) {
+            return Ok(RobotChoice::Wam);
+        }
+        let root = root.canonicalize().unwrap_or(root);
+        let path = match canonical.strip_prefix(&root) {
+            Ok(rel) => rel.display().to_string(),
+            Err(_) => canonical.display().to_string(),
+        };
+        Ok(RobotChoice::Other {
+            path,
+            folder: robot_folder_name(&canonical),
+            payload_frame: payload_frame.map(str::to_string),
+        })
+    }
+
+    /// The folder that holds this robot's experiment folders.
+    pub fn out_dir(&self, out: &Path) -> PathBuf {
+        match self {
+            RobotChoice::Wam => out.to_path_buf(),
+            RobotChoice::Other { folder, .. } => out.join(folder),
+        }
+    }
+
+    /// The built-in experiment adapted to this robot, or why it is skipped.
+    ///
+    /// # Errors
+    /// A message if the robot cannot be loaded or the experiment does not
+    /// fit it.
+    pub fn adapt(&self, exp: Experiment) -> Result<ForRobot, String> {
+        match self {
+            RobotChoice::Wam => Ok(ForRobot::Run(exp)),
+            RobotChoice::Other { path, payload_frame, .. } => {
+                let mut probe = exp.clone();
+                probe.robot = path.clone();
+                let model = load_robot(&probe, &workspace_root()).map_err(|e| e.to_string())?;
+                for_robot(&exp, &model, path, payload_frame.as_deref()).map_err(|e| e.to_string())
+            }
+        }
+    }
 }
 
 impl SelectArgs {
     fn out(&self) -> PathBuf {
         self.out.clone().unwrap_or_else(|| default_out(self.quick))
+    }
+
+    fn robot(&self) -> Result<RobotChoice, String> {
+        RobotChoice::resolve(self.robot.robot.as_deref(), self.robot.payload_frame.as_deref())
+    }
+
+    /// The experiments to run on the chosen robot (skipped ones reported).
+    fn experiments_for(&self, robot: &RobotChoice) -> Result<Vec<Experiment>, String> {
+        let list = self.experiments()?;
+        if *robot != RobotChoice::Wam && !paper::BUILT_IN.contains(&self.experiment.as_str()) && self.experiment != "all"
+        {
+            return Err("--robot applies to the built-in experiments; in an experiment file, set `robot` instead".into());
+        }
+        let mut out = Vec::new();
+        for e in list {
+            match robot.adapt(e)? {
+                ForRobot::Run(e) => out.push(e),
+                ForRobot::Skip { reason } => println!("skipped: {reason}"),
+            }
+        }
+        Ok(out)
     }
 
     fn experiments(&self) -> Result<Vec<Experiment>, String> {
@@ -106,7 +244,10 @@ impl SelectArgs {
                 if d == 0 {
                     return Err("--draws must be at least 1".into());
                 }
-                e.draws = d;
+                // Payload cases are not random: they keep their single draw.
+                if !matches!(e.cases, nac_experiments::Cases::Payload { .. }) {
+                    e.draws = d;
+                }
             }
         }
         Ok(list)
@@ -133,8 +274,9 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
         })?;
     match cli.command {
         Command::Sweep(a) => {
-            let out = a.select.out();
-            for exp in a.select.experiments()? {
+            let robot = a.select.robot()?;
+            let out = robot.out_dir(&a.select.out());
+            for exp in a.select.experiments_for(&robot)? {
                 sweep_one(
                     &exp,
                     &out,
@@ -144,10 +286,24 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         Command::Merge(a) => {
-            let out = a.out();
-            for exp in a.experiments()? {
-                let n = merge(&exp, &out).map_err(|e| e.to_string())?;
-                println!("merged {n} trials of {} into {}", exp.name, out.join(&exp.name).display());
+            let robot = RobotChoice::resolve(a.robot.as_deref(), None)?;
+            let out = robot.out_dir(&a.out.clone().unwrap_or_else(|| default_out(a.quick)));
+            let names: Vec<String> = if a.experiment == "all" {
+                paper::BUILT_IN.iter().filter(|n| has_shards(&out, n)).map(|n| n.to_string()).collect()
+            } else {
+                vec![a.experiment.clone()]
+            };
+            if names.is_empty() {
+                return Err(format!("no shards found under {}", out.join("shards").display()));
+            }
+            for name in names {
+                let (exp, n) = merge(&name, &out).map_err(|e| e.to_string())?;
+                println!(
+                    "merged {n} trials of {} ({} draws per case, as the shards recorded) into {}",
+                    exp.name,
+                    exp.draws,
+                    out.join(&exp.name).display()
+                );
             }
             Ok(())
         }
@@ -195,12 +351,26 @@ fn sweep_one(exp: &Experiment, out: &Path, options: &RunOptions) -> Result<f64, 
     Ok(report.wall_seconds)
 }
 
+/// Whether `out/shards/*/name` exists.
+fn has_shards(out: &Path, name: &str) -> bool {
+    std::fs::read_dir(out.join("shards"))
+        .map(|entries| entries.flatten().any(|e| e.path().join(name).is_dir()))
+        .unwrap_or(false)
+}
+
 fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
-    let select = SelectArgs { experiment: "all".into(), quick: a.quick, draws: None, out: a.out.clone() };
-    let out = select.out();
+    let select = SelectArgs {
+        experiment: "all".into(),
+        quick: a.quick,
+        draws: a.draws,
+        out: a.out.clone(),
+        robot: a.robot.clone(),
+    };
+    let robot = select.robot()?;
+    let out = robot.out_dir(&select.out());
     let start = Instant::now();
     let mut timings = Vec::new();
-    for exp in select.experiments()? {
+    for exp in select.experiments_for(&robot)? {
         let t = sweep_one(
             &exp,
             &out,

@@ -47,6 +47,19 @@ pub enum Reference {
         /// Amplitude of each round (rad).
         amplitudes: Vec<f64>,
     },
+    /// [`Reference::Rounds`] shaped per joint for a robot with joint limits:
+    /// `q_d,i(t) = c_i + s_i A_k (cos(2 pi t / T) - 1)`, so joint `i` sweeps
+    /// `[c_i - 2 s_i A_k, c_i]` in round `k` and starts at rest at `c_i`.
+    ScaledRounds {
+        /// Period of every round (s).
+        period: f64,
+        /// Amplitude of each round (rad).
+        amplitudes: Vec<f64>,
+        /// Scale `s_i` of each joint's amplitude.
+        scale: Vec<f64>,
+        /// Start (and top) position `c_i` of each joint (rad or m).
+        offset: Vec<f64>,
+    },
 }
 
 impl Reference {
@@ -60,7 +73,7 @@ impl Reference {
     pub fn round_period(&self) -> f64 {
         match self {
             Reference::Cosine { periods, .. } => periods.iter().copied().fold(0.0, f64::max),
-            Reference::Rounds { period, .. } => *period,
+            Reference::Rounds { period, .. } | Reference::ScaledRounds { period, .. } => *period,
         }
     }
 
@@ -68,7 +81,7 @@ impl Reference {
     pub fn n_rounds(&self) -> usize {
         match self {
             Reference::Cosine { rounds, .. } => *rounds,
-            Reference::Rounds { amplitudes, .. } => amplitudes.len(),
+            Reference::Rounds { amplitudes, .. } | Reference::ScaledRounds { amplitudes, .. } => amplitudes.len(),
         }
     }
 
@@ -81,7 +94,9 @@ impl Reference {
     pub fn round_amplitude(&self, k: usize) -> f64 {
         match self {
             Reference::Cosine { amplitudes, .. } => amplitudes.iter().copied().fold(0.0, f64::max),
-            Reference::Rounds { amplitudes, .. } => amplitudes[k.min(amplitudes.len().saturating_sub(1))],
+            Reference::Rounds { amplitudes, .. } | Reference::ScaledRounds { amplitudes, .. } => {
+                amplitudes[k.min(amplitudes.len().saturating_sub(1))]
+            }
         }
     }
 
@@ -90,6 +105,7 @@ impl Reference {
         match self {
             Reference::Cosine { amplitudes, .. } => Some(amplitudes.len()),
             Reference::Rounds { .. } => None,
+            Reference::ScaledRounds { scale, .. } => Some(scale.len()),
         }
     }
 
@@ -131,6 +147,19 @@ impl Reference {
                     return Err(InvalidSetting { what: "round amplitude", value: a, why: "must be finite" });
                 }
             }
+            Reference::ScaledRounds { period, amplitudes, scale, offset } => {
+                Reference::Rounds { period: *period, amplitudes: amplitudes.clone() }.validate(n)?;
+                if scale.len() != n || offset.len() != n {
+                    return Err(InvalidSetting {
+                        what: "number of per-joint trajectory scales/offsets",
+                        value: scale.len() as f64,
+                        why: "must equal the number of joints",
+                    });
+                }
+                if let Some(&x) = scale.iter().chain(offset).find(|x| !x.is_finite()) {
+                    return Err(InvalidSetting { what: "trajectory scale or offset", value: x, why: "must be finite" });
+                }
+            }
         }
         Ok(())
     }
@@ -157,6 +186,14 @@ impl Reference {
                 let w = TAU / period;
                 for i in 0..out.q.len() {
                     write(&mut *out, i, a, w, t);
+                }
+            }
+            Reference::ScaledRounds { period, amplitudes, scale, offset } => {
+                let a = amplitudes[self.round_at(t)];
+                let w = TAU / period;
+                for i in 0..out.q.len() {
+                    write(&mut *out, i, scale[i] * a, w, t);
+                    out.q[i] += offset[i];
                 }
             }
         }
@@ -211,6 +248,34 @@ mod tests {
         assert_eq!(r.round_at(7.5), 1);
         assert_eq!(r.round_at(100.0), 2);
         assert_eq!(r.round_amplitude(2), 0.8);
+    }
+
+    #[test]
+    fn scaled_rounds_shift_and_scale_each_joint() {
+        let r = Reference::ScaledRounds {
+            period: 4.0,
+            amplitudes: vec![0.8, 0.4],
+            scale: vec![1.0, 0.5],
+            offset: vec![0.0, -1.0],
+        };
+        assert!(r.validate(2).is_ok());
+        assert!(r.validate(3).is_err());
+        let plain = Reference::Rounds { period: 4.0, amplitudes: vec![0.8, 0.4] };
+        let (mut a, mut b) = (Desired::zeros(2), Desired::zeros(2));
+        for k in 0..40 {
+            let t = 0.2 * k as f64;
+            r.eval(t, &mut a);
+            plain.eval(t, &mut b);
+            // Joint 0 is the plain reference; joint 1 half of it, shifted.
+            assert_eq!((a.q[0], a.qd[0], a.qdd[0]), (b.q[0], b.qd[0], b.qdd[0]));
+            assert!((a.q[1] - (0.5 * b.q[1] - 1.0)).abs() < 1e-15);
+            assert!((a.qd[1] - 0.5 * b.qd[1]).abs() < 1e-15 && (a.qdd[1] - 0.5 * b.qdd[1]).abs() < 1e-14);
+        }
+        // Starts at rest at the offset; bottom of round 1 at c - 2 s A.
+        r.eval(0.0, &mut a);
+        assert_eq!(a.q, vec![0.0, -1.0]);
+        r.eval(2.0, &mut a);
+        assert!((a.q[1] - (-1.0 - 2.0 * 0.5 * 0.8)).abs() < 1e-12);
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //!   TOML; [`paper`] holds the paper's Figures 1-3 and our gain study.
 //! - [`enumerate`] and [`run_trial`]: the trials of an experiment.
 //! - [`run`] and [`merge`]: the sweep and the joining of shards.
+//! - [`robots`]: the built-in experiments on another robot.
 //! - [`summary`]: tables and the paper's claims checked against the CSV.
 //!
 //! This crate and `xtask` are the only ones that write files.
@@ -16,6 +17,7 @@ mod error;
 mod output;
 pub mod paper;
 mod realism;
+pub mod robots;
 mod runner;
 mod spec;
 pub mod summary;
@@ -26,8 +28,12 @@ pub use output::{ROUNDS_HEADER, TIMESERIES_HEADER, TIMING_HEADER, TRIALS_EXTRA_C
 pub use realism::{
     FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
 };
-pub use runner::{BATCH_WIDTHS, DEFAULT_BATCH, RunOptions, RunReport, Shard, experiment_dir, merge, run};
-pub use spec::{Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectorySpec};
+pub use runner::{
+    BATCH_WIDTHS, DEFAULT_BATCH, FieldDifference, RunOptions, RunReport, Shard, differing_fields, experiment_dir, merge, run,
+};
+pub use spec::{
+    Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectoryJoints, TrajectorySpec,
+};
 pub use trial::{Trial, TrialOutput, TrialSpace, draw_seed, enumerate, models, run_batch, run_trial};
 
 /// Loads the robot of an experiment, resolving a relative path against

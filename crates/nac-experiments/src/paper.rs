@@ -50,7 +50,7 @@ fn base(name: &str, description: &str) -> Experiment {
         draws: 100,
         adapted: Adapted::All,
         controller: ControllerSpec::SlotineLi { lambda: 10.0 },
-        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 4] },
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 4], joints: None },
         cases: Cases::Noise { sigmas: vec![0.4] },
         gains: GainSpec::default(),
         sim: SimSpec::default(),
@@ -76,7 +76,7 @@ pub fn fig1() -> Experiment {
 pub fn fig2() -> Experiment {
     let seq = [0.4, 0.6, 0.8, 1.0, 1.2];
     Experiment {
-        trajectory: TrajectorySpec { period: 5.0, amplitudes: seq.iter().cycle().take(15).copied().collect() },
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: seq.iter().cycle().take(15).copied().collect(), joints: None },
         ..base(
             "fig2",
             "Per-round RMS error over a varied sequence of trajectory amplitudes at sigma = 0.4 (paper Fig. 2)",
@@ -131,7 +131,7 @@ pub fn fig3() -> Experiment {
     Experiment {
         draws: 1,
         adapted: Adapted::Last,
-        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 20] },
+        trajectory: TrajectorySpec { period: 5.0, amplitudes: vec![0.8; 20], joints: None },
         cases: Cases::Payload { frame: "tool_plate_link".into(), guess, payloads },
         timeseries_every: Some(10),
         ..base("fig3", "Adaptation of the last link to unknown 3 kg payloads from a 1 kg sphere guess (paper Fig. 3)")

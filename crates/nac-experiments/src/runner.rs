@@ -278,11 +278,13 @@ fn check_manifest(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
     if path.exists() {
         let old = std::fs::read_to_string(&path).map_err(io(&path))?;
         if old != text {
+            let fields = differing_fields(&old, &text);
             return Err(ExperimentError::Mismatch {
                 path,
                 message: format!(
-                    "this folder holds results of a different configuration of `{}`; use another --out folder or delete it",
-                    exp.name
+                    "this folder holds results of a different configuration of `{}` ({}); they are kept: use another --out folder for this configuration",
+                    exp.name,
+                    describe_differences(&fields, "here", "now")
                 ),
             });
         }
@@ -292,56 +294,127 @@ fn check_manifest(dir: &Path, exp: &Experiment) -> Result<(), ExperimentError> {
     Ok(())
 }
 
-/// Joins the shards of `exp` found under `<out>/shards/` into
-/// `<out>/<experiment>/`, after checking that they are all there, all
-/// complete, and of the same configuration. Returns the number of trials.
+/// One setting that differs between two experiment files: its dotted path
+/// (`trajectory.amplitudes`, `cases.sigmas`) and its two values as TOML.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldDifference {
+    /// Dotted path of the setting.
+    pub field: String,
+    /// Its value in the first file (`<absent>` if not set).
+    pub first: String,
+    /// Its value in the second file.
+    pub second: String,
+}
+
+/// The settings that differ between two experiments given as TOML text, in
+/// key order (files that do not parse as TOML differ as a whole).
+pub fn differing_fields(a: &str, b: &str) -> Vec<FieldDifference> {
+    fn walk(path: &str, a: Option<&toml::Value>, b: Option<&toml::Value>, out: &mut Vec<FieldDifference>) {
+        match (a, b) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                for k in keys {
+                    let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                    walk(&p, x.get(k), y.get(k), out);
+                }
+            }
+            (x, y) if x == y => {}
+            (x, y) => {
+                let show = |v: Option<&toml::Value>| v.map_or_else(|| "<absent>".to_string(), |v| v.to_string());
+                out.push(FieldDifference { field: path.to_string(), first: show(x), second: show(y) });
+            }
+        }
+    }
+    let mut out = Vec::new();
+    match (a.parse::<toml::Table>(), b.parse::<toml::Table>()) {
+        (Ok(x), Ok(y)) => walk("", Some(&toml::Value::Table(x)), Some(&toml::Value::Table(y)), &mut out),
+        _ => out.push(FieldDifference { field: "<file>".into(), first: "unreadable".into(), second: "unreadable".into() }),
+    }
+    out
+}
+
+fn describe_differences(fields: &[FieldDifference], first: &str, second: &str) -> String {
+    let shown: Vec<String> =
+        fields.iter().take(6).map(|d| format!("`{}` is {} {first}, {} {second}", d.field, d.first, d.second)).collect();
+    let more = if fields.len() > 6 { format!(" and {} more", fields.len() - 6) } else { String::new() };
+    format!("{}{more}", shown.join("; "))
+}
+
+/// Joins the shards of experiment `name` found under `<out>/shards/` into
+/// `<out>/<name>/`, after checking that they are all there, all complete,
+/// and run with the same configuration. The configuration is the one the
+/// shards recorded (their `experiment.toml`), so nothing needs repeating.
+/// Returns it with the number of trials.
 ///
 /// # Errors
-/// [`ExperimentError::Mismatch`] for missing, incomplete or foreign shards.
-pub fn merge(exp: &Experiment, out: &Path) -> Result<usize, ExperimentError> {
+/// [`ExperimentError::Mismatch`] for missing or incomplete shards, for
+/// shards run with different configurations (naming the settings that
+/// differ), or for a destination holding another configuration's results.
+pub fn merge(name: &str, out: &Path) -> Result<(Experiment, usize), ExperimentError> {
     let root = out.join("shards");
     let entries = std::fs::read_dir(&root).map_err(io(&root))?;
     let mut found: Vec<(Shard, PathBuf)> = Vec::new();
     for e in entries {
         let e = e.map_err(io(&root))?;
-        let name = e.file_name().to_string_lossy().to_string();
-        let Some(shard) = name.split_once("-of-").and_then(|(k, n)| format!("{k}/{n}").parse::<Shard>().ok()) else {
+        let folder = e.file_name().to_string_lossy().to_string();
+        let Some(shard) = folder.split_once("-of-").and_then(|(k, n)| format!("{k}/{n}").parse::<Shard>().ok())
+        else {
             continue;
         };
-        let dir = e.path().join(&exp.name);
+        let dir = e.path().join(name);
         if dir.exists() {
             found.push((shard, dir));
         }
     }
     let mismatch = |message: String| ExperimentError::Mismatch { path: root.clone(), message };
     let Some(n) = found.first().map(|(s, _)| s.n) else {
-        return Err(mismatch(format!("no shards of `{}` found", exp.name)));
+        return Err(mismatch(format!("no shards of `{name}` found")));
     };
     if found.iter().any(|(s, _)| s.n != n) {
-        return Err(mismatch(format!("shards of `{}` were made with different N", exp.name)));
+        return Err(mismatch(format!("shards of `{name}` were made with different N")));
     }
     found.sort_by_key(|(s, _)| s.k);
     let ks: Vec<usize> = found.iter().map(|(s, _)| s.k).collect();
     if ks != (1..=n).collect::<Vec<_>>() {
-        return Err(mismatch(format!("shards of `{}`: found {ks:?} of 1..={n}", exp.name)));
+        return Err(mismatch(format!("shards of `{name}`: found {ks:?} of 1..={n}")));
     }
-    let all = TrialSpace::new(exp)?.len();
+    // The configuration, from the shards themselves; all must agree.
+    let mut texts = Vec::with_capacity(found.len());
+    for (_, dir) in &found {
+        let path = dir.join("experiment.toml");
+        texts.push(std::fs::read_to_string(&path).map_err(io(&path))?);
+    }
+    for (k, text) in texts.iter().enumerate().skip(1) {
+        if *text != texts[0] {
+            let fields = differing_fields(&texts[0], text);
+            return Err(mismatch(format!(
+                "shards of `{name}` were run with different configurations: {}; re-run shard {k1}/{n} with the settings of the others (its results are kept)",
+                describe_differences(&fields, &format!("in shard 1/{n}"), &format!("in shard {}/{n}", k + 1)),
+                k1 = k + 1
+            )));
+        }
+    }
+    let exp = Experiment::from_toml_file(&found[0].1.join("experiment.toml"))?;
+    if exp.name != name {
+        return Err(mismatch(format!("the shards' experiment.toml names `{}`, not `{name}`", exp.name)));
+    }
+    let all = TrialSpace::new(&exp)?.len();
     for (shard, dir) in &found {
-        check_manifest(dir, exp)?;
         let want = shard.count(all);
         let have =
             repair_and_read_trials(&dir.join(Table::Trials.file()), &Table::Trials.header_with(exp.is_realistic()))?
                 .len();
         if have != want {
             return Err(mismatch(format!(
-                "shard {}/{} of `{}` is incomplete: {have} of {want} trials",
-                shard.k, n, exp.name
+                "shard {}/{} of `{name}` is incomplete: {have} of {want} trials",
+                shard.k, n
             )));
         }
     }
-    let dest = out.join(&exp.name);
+    let dest = out.join(name);
     std::fs::create_dir_all(&dest).map_err(io(&dest))?;
-    check_manifest(&dest, exp)?;
+    check_manifest(&dest, &exp)?;
     let dirs: Vec<PathBuf> = found.into_iter().map(|(_, d)| d).collect();
-    merge_tables(&dirs, &dest, exp.is_realistic())
+    let count = merge_tables(&dirs, &dest, exp.is_realistic())?;
+    Ok((exp, count))
 }

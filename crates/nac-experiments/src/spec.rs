@@ -96,6 +96,21 @@ pub struct TrajectorySpec {
     pub period: f64,
     /// Amplitude of each round (rad).
     pub amplitudes: Vec<f64>,
+    /// Per-joint shape for robots with joint limits (absent: every joint
+    /// follows `A_k (cos - 1)` from `q = 0`, as in the paper). See
+    /// [`crate::robots::shape_for_limits`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joints: Option<TrajectoryJoints>,
+}
+
+/// Joint `i` follows `offset_i + scale_i A_k (cos(2 pi t / T) - 1)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryJoints {
+    /// Scale of each joint's amplitude (0 < scale <= 1 in our shapes).
+    pub scale: Vec<f64>,
+    /// Start (and top) position of each joint (rad or m).
+    pub offset: Vec<f64>,
 }
 
 /// The cases an experiment sweeps.
@@ -299,6 +314,15 @@ impl Experiment {
         if t.amplitudes.is_empty() || t.amplitudes.iter().any(|a| !a.is_finite()) {
             return Err(self.invalid("trajectory `amplitudes` must be a non-empty list of numbers"));
         }
+        if let Some(j) = &t.joints
+            && (j.scale.len() != j.offset.len() || j.scale.iter().chain(&j.offset).any(|x| !x.is_finite()))
+        {
+            return Err(self.invalid(format!(
+                "`trajectory.joints`: scale ({} values) and offset ({} values) must be lists of finite numbers of the same length",
+                j.scale.len(),
+                j.offset.len()
+            )));
+        }
         match &self.cases {
             Cases::Noise { sigmas } => {
                 if sigmas.is_empty() || sigmas.iter().any(|s| !(s.is_finite() && *s >= 0.0)) {
@@ -412,6 +436,16 @@ impl Experiment {
     /// # Errors
     /// [`ExperimentError::Invalid`].
     pub fn validate_for(&self, robot: &Model) -> Result<(), ExperimentError> {
+        if let Some(j) = &self.trajectory.joints
+            && j.scale.len() != robot.nv()
+        {
+            return Err(self.invalid(format!(
+                "`trajectory.joints` has {} values per list, the robot `{}` has {} joints",
+                j.scale.len(),
+                robot.name(),
+                robot.nv()
+            )));
+        }
         let mut m = robot.clone();
         if let Some(j) = &self.plant.joints {
             j.apply(&mut m, "plant.joints").map_err(|e| self.invalid(e))?;
@@ -478,6 +512,20 @@ impl Experiment {
             sensing: None,
             delay_ticks: 0,
         })
+    }
+
+    /// The desired trajectory.
+    pub fn reference(&self) -> nac_control::Reference {
+        let t = &self.trajectory;
+        match &t.joints {
+            None => nac_control::Reference::Rounds { period: t.period, amplitudes: t.amplitudes.clone() },
+            Some(j) => nac_control::Reference::ScaledRounds {
+                period: t.period,
+                amplitudes: t.amplitudes.clone(),
+                scale: j.scale.clone(),
+                offset: j.offset.clone(),
+            },
+        }
     }
 
     /// The control law.

@@ -372,7 +372,7 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
     let mut plant = Plant::new(truth, config.integrator);
     plant.set_friction(exp.plant.friction_law()).map_err(|e| fail(e.to_string()))?;
     plant.set_torque_limits(limits.as_deref()).map_err(|e| fail(e.to_string()))?;
-    let reference = Reference::Rounds { period: exp.trajectory.period, amplitudes: exp.trajectory.amplitudes.clone() };
+    let reference = exp.reference();
     Ok(TrialSetup { plant, controller, reference, config, redraws })
 }
 

@@ -19,7 +19,7 @@ fn tmp(name: &str) -> PathBuf {
 /// A short version of an experiment: one draw, one round of 1 s.
 fn short(mut e: Experiment) -> Experiment {
     e.draws = 1;
-    e.trajectory = TrajectorySpec { period: 1.0, amplitudes: vec![0.3] };
+    e.trajectory = TrajectorySpec { period: 1.0, amplitudes: vec![0.3], joints: None };
     e
 }
 

@@ -22,7 +22,7 @@ fn small() -> Experiment {
     e.name = "small".into();
     e.draws = 3;
     e.cases = Cases::Noise { sigmas: vec![0.1, 0.4] };
-    e.trajectory = TrajectorySpec { period: 1.0, amplitudes: vec![0.3, 0.2] };
+    e.trajectory = TrajectorySpec { period: 1.0, amplitudes: vec![0.3, 0.2], joints: None };
     e.timeseries_every = Some(50);
     e
 }
@@ -158,8 +158,27 @@ fn shards_merge_to_the_unsharded_result() {
         let r = run_to(&exp, &sharded, &RunOptions { shard: Some(Shard { k, n: 3 }), ..RunOptions::default() });
         assert_eq!(r.total, 8);
     }
-    assert_eq!(merge(&exp, &sharded).unwrap(), 24);
+    // The configuration comes from the shards: only the name is needed.
+    let (recorded, n) = merge(&exp.name, &sharded).unwrap();
+    assert_eq!((recorded, n), (exp.clone(), 24));
     assert_eq!(files(&sharded.join("small")), files(&whole.join("small")));
+}
+
+#[test]
+fn shards_of_different_configurations_name_the_differing_fields() {
+    let exp = small();
+    let out = tmp("mixedshards");
+    run_to(&exp, &out, &RunOptions { shard: Some(Shard { k: 1, n: 2 }), ..RunOptions::default() });
+    let mut other = exp.clone();
+    other.draws = 2;
+    other.seed = 7;
+    run_to(&other, &out, &RunOptions { shard: Some(Shard { k: 2, n: 2 }), ..RunOptions::default() });
+    let e = merge(&exp.name, &out).unwrap_err();
+    assert!(matches!(e, ExperimentError::Mismatch { .. }), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("`draws` is 3 in shard 1/2, 2 in shard 2/2") && msg.contains("`seed`"), "{msg}");
+    assert!(!msg.contains("delete"), "{msg}");
+    assert!(!out.join("small").exists(), "nothing merged");
 }
 
 #[test]
@@ -167,14 +186,14 @@ fn incomplete_or_missing_shards_are_refused() {
     let exp = small();
     let out = tmp("badshards");
     run_to(&exp, &out, &RunOptions { shard: Some(Shard { k: 1, n: 2 }), ..RunOptions::default() });
-    let e = merge(&exp, &out).unwrap_err().to_string();
+    let e = merge(&exp.name, &out).unwrap_err().to_string();
     assert!(e.contains("[1] of 1..=2"), "{e}");
     run_to(
         &exp,
         &out,
         &RunOptions { shard: Some(Shard { k: 2, n: 2 }), max_new_trials: Some(2), ..RunOptions::default() },
     );
-    let e = merge(&exp, &out).unwrap_err().to_string();
+    let e = merge(&exp.name, &out).unwrap_err().to_string();
     assert!(e.contains("incomplete: 2 of 12"), "{e}");
     assert!("0/3".parse::<Shard>().is_err() && "4/3".parse::<Shard>().is_err() && "x".parse::<Shard>().is_err());
 }
@@ -189,7 +208,9 @@ fn a_changed_configuration_is_not_mixed_into_old_results() {
     let robot = load_robot(&changed, &root()).unwrap();
     let e = run(&changed, &robot, &out, &RunOptions::default(), &mut |_, _| {}).unwrap_err();
     assert!(matches!(e, ExperimentError::Mismatch { .. }), "{e}");
-    assert!(e.to_string().contains("experiment.toml") && e.to_string().contains("different configuration"), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("experiment.toml") && msg.contains("different configuration"), "{msg}");
+    assert!(msg.contains("`draws` is 3 here, 4 now") && !msg.contains("delete"), "{msg}");
 }
 
 #[test]

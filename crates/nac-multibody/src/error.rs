@@ -66,7 +66,7 @@ pub enum ModelError {
     },
     /// A joint type this library does not model.
     #[error(
-        "URDF {origin}: joint `{joint}` has unsupported type `{kind}` (supported: revolute, continuous, prismatic, fixed)"
+        "URDF {origin}: joint `{joint}` has unsupported type `{kind}` (models have a fixed base; supported: revolute, continuous, prismatic, fixed)"
     )]
     UnsupportedJoint {
         /// The file name, or `<string>`.
@@ -86,16 +86,22 @@ pub enum ModelError {
         /// The axis as written.
         axis: [f64; 3],
     },
-    /// A moving body carries no inertia (no `<inertial>`, or zero mass and
-    /// inertia), so its joint would have no inertia to act on.
+    /// A joint moves no inertia: its articulated inertia about its axis,
+    /// armature included, is zero (the whole subtree outboard of it carries
+    /// no mass or inertia the joint can move), so the mass matrix is
+    /// singular.
     #[error(
-        "{origin}: link `{link}` moves but has no inertia (missing <inertial> or zero mass); give it an <inertial> or attach it with a fixed joint"
+        "{origin}: joint `{joint}` (moving link `{link}`) moves no inertia: its articulated inertia about its axis is {value:e}, so the dynamics are singular; give the links outboard of it an <inertial>, or make the joint fixed"
     )]
-    MissingInertia {
+    SingularJoint {
         /// The file name, `<string>` or `<builder>`.
         origin: String,
-        /// The link.
+        /// The joint.
+        joint: String,
+        /// The link it moves.
         link: String,
+        /// Its articulated inertia `S^T I^A S + Ia` at a generic configuration.
+        value: f64,
     },
     /// A link's inertial parameters are not physically consistent.
     #[error(

@@ -58,4 +58,7 @@ pub use data::Data;
 pub use error::{DynamicsError, ModelError};
 pub use joint::{Joint, JointKind, JointLimits, JointParams};
 pub use model::{Frame, Model, ModelBuilder, STANDARD_GRAVITY};
-pub use urdf::UrdfOptions;
+pub use model::generic_configuration;
+pub use urdf::{
+    BodySummary, IGNORED_ELEMENTS, JointSummary, MimicSummary, NEAR_INCONSISTENT_MARGIN, UrdfOptions, UrdfReport, UrdfWarning,
+};

@@ -465,13 +465,21 @@ impl ModelBuilder {
         self.model.inertias[body] = Inertia::from_phi(&new);
     }
 
-    /// Finishes the model. With `check_consistency`, every body's parameters
-    /// must be physically consistent (`f(phi)` positive-definite); in any case
-    /// every body must carry some inertia and every value must be finite.
+    /// Finishes the model. With `check_consistency`, every body that carries
+    /// inertia must be physically consistent (`f(phi)` positive-definite);
+    /// a body with no inertia at all (a massless "virtual" link of a
+    /// multi-axis joint) is allowed. In any case every value must be finite
+    /// and every joint must move some inertia: the articulated inertia
+    /// `D_i = S_i^T I^A_i S_i + Ia_i` (RBDA sec. 7.3) of each joint, at a
+    /// generic configuration ([`generic_configuration`]), must be positive.
+    /// `D_i = 0` means the whole subtree outboard of joint `i` carries no
+    /// inertia the joint can move (a massless leaf, or a point mass on the
+    /// joint's axis), so `M(q)` is singular and forward dynamics undefined.
     ///
     /// # Errors
-    /// [`ModelError::Empty`], [`ModelError::MissingInertia`],
-    /// [`ModelError::NonFinite`], [`ModelError::InconsistentInertia`].
+    /// [`ModelError::Empty`], [`ModelError::NonFinite`],
+    /// [`ModelError::InconsistentInertia`], [`ModelError::SingularJoint`]
+    /// (naming the joint).
     pub fn build(self, check_consistency: bool) -> Result<Model, ModelError> {
         let m = self.model;
         if m.nv() == 0 {
@@ -487,15 +495,50 @@ impl ModelBuilder {
                     name: name.clone(),
                 });
             }
-            if phi.iter().all(|x| *x == 0.0) {
-                return Err(ModelError::MissingInertia { origin: self.origin, link: name.clone() });
-            }
-            if check_consistency && let Some(condition) = inconsistency(phi) {
+            let massless = phi.iter().all(|x| *x == 0.0);
+            if check_consistency
+                && !massless
+                && let Some(condition) = inconsistency(phi)
+            {
                 return Err(ModelError::InconsistentInertia { origin: self.origin, link: name.clone(), condition });
             }
         }
+        if let Some((i, value)) = singular_joint(&m) {
+            return Err(ModelError::SingularJoint {
+                origin: self.origin,
+                joint: m.joints[i].name.clone(),
+                link: m.body_names[i].clone(),
+                value,
+            });
+        }
         Ok(m)
     }
+}
+
+/// A configuration with no special structure, inside the joint limits:
+/// `q_i = 0.5 + 0.1 i` (rad or m), clamped to `[lower, upper]`. Zero
+/// articulated inertia at such a configuration is structural, not an
+/// accident of alignment (a point mass can sit on an axis at `q = 0`).
+pub fn generic_configuration(model: &Model) -> Vec<f64> {
+    model
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let q = 0.5 + 0.1 * i as f64;
+            if j.limits.lower <= j.limits.upper { q.clamp(j.limits.lower, j.limits.upper) } else { q }
+        })
+        .collect()
+}
+
+/// The outermost joint whose articulated inertia is zero (relative to the
+/// largest one, `|D_i| <= 1e-12 max_j |D_j|`), with its value.
+fn singular_joint(model: &Model) -> Option<(usize, f64)> {
+    let mut data = crate::Data::new(model);
+    let q = generic_configuration(model);
+    let d = crate::algorithms::aba::joint_articulated_inertias(model, &mut data, &q);
+    let scale = d.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    (0..model.nv()).rev().find(|&i| d[i].abs() <= 1e-12 * scale || d[i] == 0.0).map(|i| (i, d[i]))
 }
 
 /// Describes which consistency condition `phi` fails, or `None`.
@@ -525,8 +568,8 @@ mod tests {
         //           +- 2 - 4 - 5
         let parents = [None, Some(0), Some(0), Some(1), Some(2), Some(4)];
         let mut b = ModelBuilder::new("tree");
-        let mut phi = Vec10::zeros();
-        phi[0] = 1.0;
+        // A unit mass with unit moments about the joint axes.
+        let phi = Vec10::from([1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
         for (i, p) in parents.iter().enumerate() {
             b.add_body(
                 format!("b{i}"),

@@ -258,11 +258,11 @@ fn unsupported_joint_types_are_named() {
 }
 
 #[test]
-fn moving_link_without_inertia_is_named() {
+fn joint_moving_only_a_link_without_inertia_is_named() {
     let text = robot(&format!("{}<link name=\"ghost\"/>{}", link("base"), joint("j", "revolute", "base", "ghost")));
     let err = load(&text);
-    assert!(matches!(err, ModelError::MissingInertia { .. }), "{err:?}");
-    assert!(err.to_string().contains("`ghost`"), "{err}");
+    assert!(matches!(err, ModelError::SingularJoint { .. }), "{err:?}");
+    assert!(err.to_string().contains("`ghost`") && err.to_string().contains("`j`"), "{err}");
 }
 
 #[test]

@@ -104,3 +104,27 @@ pub fn forward_dynamics_crba<'d>(
     solved?;
     Ok(&data.qdd)
 }
+
+/// The joint-space articulated inertias `D_i = S_i^T I^A_i S_i + Ia_i` of
+/// every joint at configuration `q` (pass 2 of [`aba`] without the bias
+/// terms), written into `data.d`. Unlike [`aba`] this never refuses: a joint
+/// with `D_i <= 0` passes its articulated inertia on unreduced. Used when a
+/// model is built to find joints that can move no inertia at all.
+pub(crate) fn joint_articulated_inertias<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> &'d [f64] {
+    update_placements(model, data, q);
+    for i in 0..model.nv() {
+        data.ia[i] = ArticulatedInertia::from(model.inertia(i));
+    }
+    for i in (0..model.nv()).rev() {
+        let s = model.motion_subspace(i);
+        let u = data.ia[i].apply(s);
+        let d = s.dot(&u) + model.armature(i);
+        data.d[i] = d;
+        if let Some(p) = model.parent(i) {
+            let ia = if d > 0.0 { data.ia[i].sub_outer(&u, d) } else { data.ia[i] };
+            let moved = ia.transformed(&data.x_parent[i]);
+            data.ia[p] += moved;
+        }
+    }
+    &data.d
+}

@@ -96,7 +96,13 @@ pub fn branched(seed: u64) -> Model {
 
 /// The models most tests run on.
 pub fn test_models() -> Vec<(&'static str, Model)> {
-    vec![("wam", wam()), ("branched", branched(7)), ("planar2", Model::from_urdf_file(asset("planar2.urdf")).unwrap())]
+    vec![
+        ("wam", wam()),
+        ("branched", branched(7)),
+        ("planar2", Model::from_urdf_file(asset("planar2.urdf")).unwrap()),
+        ("panda", Model::from_urdf_file(asset("panda.urdf")).unwrap()),
+        ("ur5", Model::from_urdf_file(asset("ur5.urdf")).unwrap()),
+    ]
 }
 
 pub fn data(model: &Model) -> Data {

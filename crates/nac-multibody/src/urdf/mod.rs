@@ -6,8 +6,18 @@
 //!   frame and the `<inertia>` is about the centre of mass in the frame
 //!   rotated by `rpy`. The link's `phi` (inertia about the link origin, in
 //!   link axes) is `f^-1(T f(phi_C) T^T)` with `T` the pose `(xyz, rpy)`.
-//! - A missing `<inertial>` reads as mass 0 in urdf-rs; a moving body whose
-//!   inertia is then entirely zero is reported ([`ModelError::MissingInertia`]).
+//! - Elements without effect on the dynamics (`visual`, `collision`,
+//!   `material`, `texture`, `gazebo`, `transmission`, `sensor`, ...: see
+//!   [`IGNORED_ELEMENTS`]) are cut out before parsing, whatever they hold, so
+//!   they never stop a load ([`filter`]).
+//! - A missing `<inertial>` reads as mass 0 in urdf-rs. A moving body without
+//!   inertia loads (multi-axis joints built from revolute joints joined by
+//!   massless links are common) and is reported in the [`UrdfReport`]; only a
+//!   joint that moves no inertia at all is refused
+//!   ([`ModelError::SingularJoint`], see [`crate::ModelBuilder::build`]).
+//! - `<mimic>` joints load as independent joints (as in Pinocchio and
+//!   urdfdom) and are listed in the report. `floating` and `planar` joints
+//!   are refused naming the joint: models have a fixed base.
 //! - A missing `<axis>` is `(1, 0, 0)` (the URDF default); axes are normalised.
 //! - Links attached by `fixed` joints are merged into their parent body, their
 //!   inertias added with `T P T^T`, and kept as named [`crate::Frame`]s.
@@ -15,6 +25,12 @@
 //! - A joint's `<dynamics damping friction>` becomes its viscous (`Fv`) and
 //!   Coulomb (`Fc`) friction ([`crate::JointParams`]); negative values are
 //!   refused naming the joint. URDF has no armature field.
+
+mod filter;
+mod report;
+
+pub use filter::IGNORED_ELEMENTS;
+pub use report::{BodySummary, JointSummary, MimicSummary, NEAR_INCONSISTENT_MARGIN, UrdfReport, UrdfWarning};
 
 use crate::error::ModelError;
 use crate::joint::{JointKind, JointLimits, JointParams};
@@ -66,6 +82,29 @@ impl Model {
     pub fn from_urdf_str(text: &str, options: &UrdfOptions) -> Result<Model, ModelError> {
         parse(text, "<string>", options)
     }
+
+    /// Loads a model from a URDF file and reports what the loader made of it
+    /// (joints, masses, consistency margins, warnings).
+    ///
+    /// # Errors
+    /// A [`ModelError`] naming the file and the link or joint at fault.
+    pub fn from_urdf_file_reported(
+        path: impl AsRef<Path>,
+        options: &UrdfOptions,
+    ) -> Result<(Model, UrdfReport), ModelError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ModelError::Unreadable { path: path.to_path_buf(), source })?;
+        parse_reported(&text, &path.display().to_string(), options)
+    }
+
+    /// [`Model::from_urdf_file_reported`] for URDF text (named `<string>`).
+    ///
+    /// # Errors
+    /// A [`ModelError`] naming the link or joint at fault.
+    pub fn from_urdf_str_reported(text: &str, options: &UrdfOptions) -> Result<(Model, UrdfReport), ModelError> {
+        parse_reported(text, "<string>", options)
+    }
 }
 
 fn vec3(v: &urdf_rs::Vec3) -> Vec3 {
@@ -90,7 +129,15 @@ fn link_params(inertial: &urdf_rs::Inertial) -> Vec10 {
 }
 
 fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, ModelError> {
-    let robot = urdf_rs::read_from_string(text)
+    parse_reported(text, origin, options).map(|(m, _)| m)
+}
+
+fn parse_reported(text: &str, origin: &str, options: &UrdfOptions) -> Result<(Model, UrdfReport), ModelError> {
+    let filtered = filter::strip_ignored(text).map_err(|e| ModelError::Parse {
+        origin: origin.to_string(),
+        message: format!("line {}: {}", e.line, e.message),
+    })?;
+    let robot = urdf_rs::read_from_string(&filtered.text)
         .map_err(|e| ModelError::Parse { origin: origin.to_string(), message: e.to_string() })?;
     let o = || origin.to_string();
 
@@ -170,6 +217,10 @@ fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, Model
     anchor[root] = Some((None, Se3::identity()));
     let mut stack: Vec<usize> = children[root].iter().rev().copied().collect();
     let mut visited = 1usize;
+    let mut base_mass = robot.links[root].inertial.mass.value;
+    let mut joints: Vec<JointSummary> = Vec::new();
+    let mut merged: Vec<Vec<String>> = Vec::new();
+    let mut warnings: Vec<UrdfWarning> = Vec::new();
     while let Some(k) = stack.pop() {
         let j = &robot.joints[k];
         let p = link_index[j.parent.link.as_str()];
@@ -195,17 +246,43 @@ fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, Model
         match j.joint_type {
             urdf_rs::JointType::Fixed => {
                 builder.add_frame(link.name.clone(), body, placement)?;
-                if let Some(b) = body {
-                    builder.add_params(b, &transform_params(&placement, &phi));
-                }
+                let into = match body {
+                    Some(b) => {
+                        builder.add_params(b, &transform_params(&placement, &phi));
+                        merged[b].push(link.name.clone());
+                        joints_body_name(&joints, b)
+                    }
+                    None => {
+                        base_mass += inertial.mass.value;
+                        robot.links[root].name.clone()
+                    }
+                };
+                warnings.push(UrdfWarning::MergedFixedLink { link: link.name.clone(), into });
                 anchor[c] = Some((body, placement));
             }
             ref t => {
-                let (kind, limits) = match t {
-                    urdf_rs::JointType::Prismatic => (JointKind::Prismatic, limits_of(&j.limit, false)),
-                    urdf_rs::JointType::Continuous => (JointKind::Revolute, limits_of(&j.limit, true)),
-                    _ => (JointKind::Revolute, limits_of(&j.limit, false)),
+                let (kind, limits, kind_name) = match t {
+                    urdf_rs::JointType::Prismatic => (JointKind::Prismatic, limits_of(&j.limit, false), "prismatic"),
+                    urdf_rs::JointType::Continuous => (JointKind::Revolute, limits_of(&j.limit, true), "continuous"),
+                    _ => (JointKind::Revolute, limits_of(&j.limit, false), "revolute"),
                 };
+                let mimic = j.mimic.as_ref().map(|m| MimicSummary {
+                    joint: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                });
+                if let Some(m) = &mimic {
+                    warnings.push(UrdfWarning::MimicJoint { joint: j.name.clone(), mimics: m.joint.clone() });
+                }
+                joints.push(JointSummary {
+                    name: j.name.clone(),
+                    kind: kind_name,
+                    parent: body.map_or_else(|| robot.links[root].name.clone(), |b| joints_body_name(&joints, b)),
+                    child: link.name.clone(),
+                    limits: (limits.lower, limits.upper),
+                    mimic,
+                });
+                merged.push(Vec::new());
                 let axis = vec3(&j.axis.xyz);
                 let index =
                     builder.add_body(link.name.clone(), body, j.name.clone(), kind, axis, placement, limits, phi)?;
@@ -229,7 +306,39 @@ fn parse(text: &str, origin: &str, options: &UrdfOptions) -> Result<Model, Model
             problem: format!("is not reachable from the root `{}`: its joints form a cycle", robot.links[root].name),
         });
     }
-    builder.build(options.check_consistency)
+    let model = builder.build(options.check_consistency)?;
+    let mut bodies = Vec::with_capacity(model.nv());
+    for (i, merged) in merged.into_iter().enumerate() {
+        let phi = model.link_params(i);
+        let name = model.body_name(i).to_string();
+        let massless = phi.iter().all(|x| *x == 0.0);
+        let margin = (!massless).then(|| nac_spd::consistency(phi).relative());
+        let com = if phi[0] != 0.0 { [phi[1] / phi[0], phi[2] / phi[0], phi[3] / phi[0]] } else { [0.0; 3] };
+        if massless {
+            warnings.push(UrdfWarning::MasslessBody { link: name.clone() });
+        } else if let Some(m) = margin
+            && m < NEAR_INCONSISTENT_MARGIN
+        {
+            warnings.push(UrdfWarning::NearlyInconsistent { link: name.clone(), margin: m });
+        }
+        bodies.push(BodySummary { name, mass: phi[0], com, margin, merged });
+    }
+    let report = UrdfReport {
+        robot: robot.name.clone(),
+        origin: origin.to_string(),
+        base: robot.links[root].name.clone(),
+        joints,
+        bodies,
+        base_mass,
+        ignored: filtered.dropped,
+        warnings,
+    };
+    Ok((model, report))
+}
+
+/// The name of body `b` (the child link of the `b`-th moving joint).
+fn joints_body_name(joints: &[JointSummary], b: usize) -> String {
+    joints[b].child.clone()
 }
 
 fn limits_of(l: &urdf_rs::JointLimit, continuous: bool) -> JointLimits {
