@@ -8,6 +8,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use nac_experiments::results::ResultsError;
 use xtask::plot::{Law, PlotError, plot_all};
 
 /// A fresh, empty directory for one test.
@@ -470,7 +471,7 @@ fn bad_number_names_file_line_and_column() {
     lines[16] = fields.join(",");
     fs::write(&path, lines.join("\n") + "\n").unwrap();
     let (e, message) = error_of(&dir);
-    assert!(matches!(e, PlotError::Parse { line: 17, .. }), "{e:?}");
+    assert!(matches!(e, PlotError::Read(ResultsError::Parse { line: 17, .. })), "{e:?}");
     let expected = format!("{} line 17: column `rms_deg`: cannot parse `abc` as a number", path.display());
     assert_eq!(message, expected);
 }
@@ -496,7 +497,7 @@ fn wrong_field_count_names_the_line() {
     let n_lines = text.lines().count();
     fs::write(&path, text).unwrap();
     let (e, message) = error_of(&dir);
-    assert!(matches!(e, PlotError::Malformed { .. }), "{e:?}");
+    assert!(matches!(e, PlotError::Read(ResultsError::Malformed { .. })), "{e:?}");
     assert!(message.starts_with(&format!("{} line {n_lines}: ", path.display())), "{message}");
 }
 
@@ -527,7 +528,7 @@ fn unknown_law_lists_the_accepted_names() {
     let text = fs::read_to_string(&path).unwrap();
     fs::write(&path, text.replacen(",natural,", ",newton,", 1)).unwrap();
     let (e, message) = error_of(&dir);
-    assert!(matches!(e, PlotError::Parse { .. }), "{e:?}");
+    assert!(matches!(e, PlotError::Read(ResultsError::Parse { .. })), "{e:?}");
     assert!(message.contains("cannot parse `newton` as a law ("), "{message}");
     for law in Law::ALL {
         assert!(message.contains(&format!("`{}`", law.key())), "{message} lacks {}", law.key());
@@ -539,7 +540,7 @@ fn missing_csv_in_existing_folder_is_an_error() {
     let dir = scratch("missing-file");
     fs::create_dir_all(dir.join("fig1")).unwrap();
     let (e, message) = error_of(&dir);
-    assert!(matches!(e, PlotError::MissingFile { .. }), "{e:?}");
+    assert!(matches!(e, PlotError::Read(ResultsError::MissingFile { .. })), "{e:?}");
     assert!(message.contains(&dir.join("fig1/trials.csv").display().to_string()), "{message}");
 
     let dir = scratch("missing-timeseries");
@@ -558,7 +559,7 @@ fn empty_and_header_only_files_are_errors() {
     assert!(message.contains("line 1: missing column `case`"), "{message}");
     fs::write(dir.join("fig1/trials.csv"), format!("{TRIALS_HEADER}\n")).unwrap();
     let (e, _) = error_of(&dir);
-    assert!(matches!(e, PlotError::Empty { .. }), "{e:?}");
+    assert!(matches!(e, PlotError::Read(ResultsError::Empty { .. })), "{e:?}");
 }
 
 #[test]

@@ -74,6 +74,9 @@ pub enum ExperimentError {
         /// What is wrong.
         message: String,
     },
+    /// A results file could not be read (the shared reader's error).
+    #[error(transparent)]
+    Results(#[from] crate::results::ResultsError),
     /// File-system trouble.
     #[error("{}: {source}", path.display())]
     Io {

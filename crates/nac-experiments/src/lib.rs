@@ -8,6 +8,8 @@
 //!   TOML; [`paper`] holds the paper's Figures 1-3 and our gain study.
 //! - [`enumerate`] and [`run_trial`]: the trials of an experiment.
 //! - [`run`] and [`merge`]: the sweep and the joining of shards.
+//! - [`results`]: the one reader of the results files and the statistics
+//!   over draws (used by the summary and by the figures).
 //! - [`robots`]: the built-in experiments on another robot.
 //! - [`summary`]: tables and the paper's claims checked against the CSV.
 //!
@@ -17,6 +19,7 @@ mod error;
 mod output;
 pub mod paper;
 mod realism;
+pub mod results;
 pub mod robots;
 mod runner;
 mod spec;

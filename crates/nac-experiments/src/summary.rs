@@ -3,176 +3,39 @@
 
 use crate::ExperimentError;
 use crate::error::io;
+use crate::results::{ResultsError, Summary, read_extended_trials, read_rounds, read_trials, summarize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One row of `trials.csv`, the columns the summary needs.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrialRow {
-    /// Case (payload name, or empty).
-    pub case: String,
-    /// Law name.
-    pub law: String,
-    /// Noise level.
-    pub sigma: f64,
-    /// `1/gamma`.
-    pub inv_gamma: f64,
-    /// Draw.
-    pub draw: usize,
-    /// RMS error (deg).
-    pub rms_deg: f64,
-    /// RMS error of the last round (deg).
-    pub rms_last_round_deg: f64,
-    /// Fraction of ticks inconsistent.
-    pub frac_inconsistent: f64,
-    /// Final divergence to the truth.
-    pub final_divergence: f64,
-    /// Stopped early?
-    pub diverged: bool,
-    /// Link redraws of this draw's estimate.
-    pub redraws: usize,
-}
+/// One row of `trials.csv`, as the shared reader gives it
+/// ([`crate::results::read_trials`]).
+pub use crate::results::Trial as TrialRow;
 
-/// One row of `rounds.csv`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RoundRow {
-    /// Case (payload name, or empty).
-    pub case: String,
-    /// Law name.
-    pub law: String,
-    /// Draw.
-    pub draw: usize,
-    /// Round, from 1.
-    pub round: usize,
-    /// Amplitude (rad).
-    pub amplitude: f64,
-    /// RMS error over the round (deg).
-    pub rms_deg: f64,
-}
+/// One row of `rounds.csv` ([`crate::results::read_rounds`]).
+pub use crate::results::Round as RoundRow;
 
-/// A CSV file's header and its records with their 1-based line numbers.
-type CsvTable = (Vec<String>, Vec<(usize, csv::StringRecord)>);
+/// One row of the `trials.csv` of a friction experiment, with the extra
+/// columns ([`crate::results::read_extended_trials`]).
+pub use crate::results::ExtendedTrial as FrictionRow;
 
-fn read_csv(path: &Path) -> Result<CsvTable, ExperimentError> {
-    let mut reader = csv::Reader::from_path(path).map_err(|e| ExperimentError::Csv {
-        path: path.to_path_buf(),
-        line: 1,
-        message: e.to_string(),
-    })?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| ExperimentError::Csv { path: path.to_path_buf(), line: 1, message: e.to_string() })?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let mut rows = Vec::new();
-    for (k, rec) in reader.records().enumerate() {
-        let rec =
-            rec.map_err(|e| ExperimentError::Csv { path: path.to_path_buf(), line: k + 2, message: e.to_string() })?;
-        rows.push((k + 2, rec));
-    }
-    Ok((header, rows))
-}
-
-struct Columns<'a> {
-    path: &'a Path,
-    header: Vec<String>,
-}
-
-impl Columns<'_> {
-    fn get<T: std::str::FromStr>(
-        &self,
-        rec: &csv::StringRecord,
-        line: usize,
-        name: &str,
-    ) -> Result<T, ExperimentError> {
-        let col = self.header.iter().position(|h| h == name).ok_or_else(|| ExperimentError::Csv {
-            path: self.path.to_path_buf(),
-            line: 1,
-            message: format!("missing column `{name}`"),
-        })?;
-        let text = rec.get(col).unwrap_or("");
-        text.parse().map_err(|_| ExperimentError::Csv {
-            path: self.path.to_path_buf(),
-            line,
-            message: format!("column `{name}`: cannot parse `{text}`"),
-        })
-    }
-}
-
-/// Reads `trials.csv`.
-///
-/// # Errors
-/// [`ExperimentError::Csv`] naming the file, line and column.
-pub fn read_trials(path: &Path) -> Result<Vec<TrialRow>, ExperimentError> {
-    let (header, rows) = read_csv(path)?;
-    let c = Columns { path, header };
-    rows.iter()
-        .map(|(line, r)| {
-            Ok(TrialRow {
-                case: c.get(r, *line, "case")?,
-                law: c.get(r, *line, "law")?,
-                sigma: c.get(r, *line, "sigma")?,
-                inv_gamma: c.get(r, *line, "inv_gamma")?,
-                draw: c.get(r, *line, "draw")?,
-                rms_deg: c.get(r, *line, "rms_deg")?,
-                rms_last_round_deg: c.get(r, *line, "rms_last_round_deg")?,
-                frac_inconsistent: c.get(r, *line, "frac_inconsistent")?,
-                final_divergence: c.get(r, *line, "final_divergence")?,
-                diverged: c.get(r, *line, "diverged")?,
-                redraws: c.get(r, *line, "redraws")?,
-            })
-        })
-        .collect()
-}
-
-/// Reads `rounds.csv`.
-///
-/// # Errors
-/// [`ExperimentError::Csv`] naming the file, line and column.
-pub fn read_rounds(path: &Path) -> Result<Vec<RoundRow>, ExperimentError> {
-    let (header, rows) = read_csv(path)?;
-    let c = Columns { path, header };
-    rows.iter()
-        .map(|(line, r)| {
-            Ok(RoundRow {
-                case: c.get(r, *line, "case")?,
-                law: c.get(r, *line, "law")?,
-                draw: c.get(r, *line, "draw")?,
-                round: c.get(r, *line, "round")?,
-                amplitude: c.get(r, *line, "amplitude")?,
-                rms_deg: c.get(r, *line, "rms_deg")?,
-            })
-        })
-        .collect()
-}
-
-/// Mean, standard deviation and median of a sample (NaN-free input).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Stats {
-    /// Sample size.
-    pub n: usize,
-    /// Mean.
-    pub mean: f64,
-    /// Standard deviation (n - 1 denominator; 0 for n < 2).
-    pub std: f64,
-    /// Median.
-    pub median: f64,
-}
+/// Mean, standard deviation, median and percentiles of a sample: the
+/// statistics the figures draw ([`crate::results::Summary`]).
+pub type Stats = Summary;
 
 /// The [`Stats`] of `xs` (all zero for an empty sample).
 pub fn stats(xs: &[f64]) -> Stats {
-    let n = xs.len();
-    if n == 0 {
-        return Stats { n, mean: 0.0, std: 0.0, median: 0.0 };
+    summarize(xs).unwrap_or(Summary::EMPTY)
+}
+
+/// Reads a results file through the shared reader; a file with a header
+/// but no rows yet (a sweep that has only started) gives no rows.
+fn rows_of<T>(read: Result<Vec<T>, ResultsError>) -> Result<Vec<T>, ExperimentError> {
+    match read {
+        Ok(rows) => Ok(rows),
+        Err(ResultsError::Empty { .. }) => Ok(Vec::new()),
+        Err(e) => Err(e.into()),
     }
-    let mean = xs.iter().sum::<f64>() / n as f64;
-    let std = if n > 1 { (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 };
-    let mut s = xs.to_vec();
-    s.sort_by(f64::total_cmp);
-    let median = if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) };
-    Stats { n, mean, std, median }
 }
 
 /// The paper's order of the laws, then any others alphabetically.
@@ -218,7 +81,9 @@ pub fn groups(rows: &[TrialRow]) -> Vec<Group> {
     type Key = ((usize, String), String, u64, u64);
     let mut map: BTreeMap<Key, Vec<&TrialRow>> = BTreeMap::new();
     for r in rows {
-        map.entry((law_order(&r.law), r.case.clone(), r.sigma.to_bits(), r.inv_gamma.to_bits())).or_default().push(r);
+        map.entry((law_order(r.law.key()), r.case.clone(), r.sigma.to_bits(), r.inv_gamma.to_bits()))
+            .or_default()
+            .push(r);
     }
     let mut out: Vec<Group> = map
         .into_iter()
@@ -331,8 +196,8 @@ pub fn fig1_claims(gs: &[Group]) -> Vec<Claim> {
 
 fn round_means(rounds: &[RoundRow], law: &str, case: &str) -> BTreeMap<usize, f64> {
     let mut acc: BTreeMap<usize, (f64, usize)> = BTreeMap::new();
-    for r in rounds.iter().filter(|r| r.law == law && r.case == case) {
-        let e = acc.entry(r.round).or_default();
+    for r in rounds.iter().filter(|r| r.law.key() == law && r.case == case) {
+        let e = acc.entry(r.round as usize).or_default();
         e.0 += r.rms_deg;
         e.1 += 1;
     }
@@ -482,6 +347,132 @@ fn fmt_stats(s: &Stats) -> String {
     if s.n == 0 { "- | - | -".into() } else { format!("{:.3} | {:.3} | {:.3}", s.mean, s.std, s.median) }
 }
 
+/// The three claims of sec. V-A checked on one robot's Figure 1 (the
+/// cross-robot table of `summary.md` and `docs/results.md`):
+/// C1 Natural and Const. pullback below Euclidean (mean RMS) at every
+/// sigma; C2 Euclidean inconsistent over 90 % of the time (mean over noise
+/// levels); C3 Natural and Const. pullback never inconsistent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotClaims {
+    /// The robot (its URDF file name without extension).
+    pub robot: String,
+    /// Draws per noise level and law (the smallest group).
+    pub draws: usize,
+    /// C1, C2, C3: whether each holds (`None`: no data) and the numbers.
+    pub claims: [(Option<bool>, String); 3],
+}
+
+/// Checks C1-C3 (see [`RobotClaims`]) on the groups of a Figure 1 run.
+pub fn robot_claims(robot: &str, gs: &[Group]) -> RobotClaims {
+    let mut sigmas: Vec<f64> = gs.iter().map(|g| g.sigma).collect();
+    sigmas.sort_by(f64::total_cmp);
+    sigmas.dedup();
+    // C1: the ratio Euclidean / max(Natural, Const. pullback) at each sigma.
+    let ratios: Vec<Option<(f64, f64)>> = sigmas
+        .iter()
+        .map(|&s| {
+            let at = |l: &str| mean_rms(gs, l, |g| g.sigma == s);
+            match (at("natural"), at("const-pullback"), at("euclidean")) {
+                (Some(n), Some(c), Some(e)) => Some((s, e / n.max(c))),
+                _ => None,
+            }
+        })
+        .collect();
+    let c1 = if sigmas.is_empty() || ratios.iter().any(Option::is_none) {
+        (None, "no data".to_string())
+    } else {
+        let r: Vec<(f64, f64)> = ratios.into_iter().flatten().collect();
+        let lo = r.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).expect("non-empty");
+        let hi = r.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1)).expect("non-empty");
+        let fails: Vec<String> = r.iter().filter(|x| x.1 <= 1.0).map(|x| format!("{}", x.0)).collect();
+        (
+            Some(fails.is_empty()),
+            format!(
+                "Euclidean / worse of the two: {:.2} (sigma {}) to {:.2} (sigma {}){}",
+                lo.1,
+                lo.0,
+                hi.1,
+                hi.0,
+                if fails.is_empty() { String::new() } else { format!("; fails at sigma {}", fails.join(", ")) }
+            ),
+        )
+    };
+    let eu: Vec<&Group> = gs.iter().filter(|g| g.law == "euclidean").collect();
+    let c2 = if eu.is_empty() {
+        (None, "no Euclidean trials".to_string())
+    } else {
+        let mean = eu.iter().map(|g| g.frac_inconsistent).sum::<f64>() / eu.len() as f64;
+        let lo = eu.iter().map(|g| g.frac_inconsistent).fold(f64::INFINITY, f64::min);
+        let hi = eu.iter().map(|g| g.frac_inconsistent).fold(0.0, f64::max);
+        (Some(mean > 0.9), format!("mean {:.1} %, by sigma {:.1} to {:.1} %", 100.0 * mean, 100.0 * lo, 100.0 * hi))
+    };
+    let geo: Vec<&Group> = gs.iter().filter(|g| g.law == "natural" || g.law == "const-pullback").collect();
+    let c3 = if geo.is_empty() {
+        (None, "no trials".to_string())
+    } else {
+        let worst = geo.iter().map(|g| g.max_frac_inconsistent).fold(0.0, f64::max);
+        let trials: usize = geo.iter().map(|g| g.trials).sum();
+        (Some(worst == 0.0), format!("largest fraction of time inconsistent {:.3} % over {trials} trials", 100.0 * worst))
+    };
+    RobotClaims { robot: robot.to_string(), draws: gs.iter().map(|g| g.trials).min().unwrap_or(0), claims: [c1, c2, c3] }
+}
+
+/// The cross-robot table of claims C1-C3 as Markdown.
+pub fn robots_table(rows: &[RobotClaims]) -> String {
+    let mut s = String::from(
+        "| robot | draws | C1: Natural, Const. pullback below Euclidean at every sigma | C2: Euclidean inconsistent > 90 % of the time | C3: Natural, Const. pullback never inconsistent |\n|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let cell = |(h, e): &(Option<bool>, String)| format!("**{}**: {}", verdict(*h), e.replace('|', "/"));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            r.robot,
+            r.draws,
+            cell(&r.claims[0]),
+            cell(&r.claims[1]),
+            cell(&r.claims[2])
+        );
+    }
+    s
+}
+
+/// The robot of a finished Figure 1 folder: the file name (without
+/// extension) of the `robot` its `experiment.toml` records.
+fn robot_of(fig1: &Path) -> Option<String> {
+    let exp = crate::Experiment::from_toml_file(&fig1.join("experiment.toml")).ok()?;
+    Path::new(&exp.robot).file_stem().map(|s| s.to_string_lossy().to_string())
+}
+
+/// C1-C3 for the Figure 1 run under `out` and for every robot folder
+/// `out/<robot>/fig1` (the layout of `sweep --robot`), in that order.
+///
+/// # Errors
+/// Errors of the shared reader for unreadable files.
+pub fn cross_robot_claims(out: &Path) -> Result<Vec<RobotClaims>, ExperimentError> {
+    let mut dirs = vec![out.join("fig1")];
+    if let Ok(entries) = std::fs::read_dir(out) {
+        let mut more: Vec<std::path::PathBuf> =
+            entries.flatten().map(|e| e.path().join("fig1")).filter(|d| d.join("trials.csv").is_file()).collect();
+        more.sort();
+        dirs.extend(more);
+    }
+    let mut rows = Vec::new();
+    for dir in dirs {
+        let path = dir.join("trials.csv");
+        if !path.is_file() {
+            continue;
+        }
+        let trials = rows_of(read_trials(&path))?;
+        if trials.is_empty() {
+            continue;
+        }
+        let robot = robot_of(&dir).unwrap_or_else(|| dir.display().to_string());
+        rows.push(robot_claims(&robot, &groups(&trials)));
+    }
+    Ok(rows)
+}
+
 /// Writes the tables of one experiment's groups as Markdown.
 pub fn groups_table(gs: &[Group]) -> String {
     let mut s = String::from(
@@ -522,7 +513,7 @@ pub fn rounds_table(rounds: &[RoundRow], case: &str) -> String {
     let means: Vec<BTreeMap<usize, f64>> = laws.iter().map(|l| round_means(rounds, l, case)).collect();
     let mut amps: BTreeMap<usize, f64> = BTreeMap::new();
     for r in rounds.iter().filter(|r| r.case == case) {
-        amps.insert(r.round, r.amplitude);
+        amps.insert(r.round as usize, r.amplitude);
     }
     let mut s = String::from(
         "| round | amplitude (rad) | No-adaptation | Euclidean | Const. pullback | Natural |\n|---|---|---|---|---|---|\n",
@@ -551,11 +542,14 @@ pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
         if !trials_path.exists() {
             continue;
         }
-        let trials = read_trials(&trials_path)?;
+        let trials = rows_of(read_trials(&trials_path))?;
+        if trials.is_empty() {
+            continue;
+        }
         let gs = groups(&trials);
         let _ = writeln!(s, "## {name}\n\n{}", groups_table(&gs));
         let rounds_path = dir.join("rounds.csv");
-        let rounds = if rounds_path.exists() { read_rounds(&rounds_path)? } else { Vec::new() };
+        let rounds = if rounds_path.exists() { rows_of(read_rounds(&rounds_path))? } else { Vec::new() };
         match name {
             "fig1" => claims.extend(fig1_claims(&gs)),
             "fig2" => {
@@ -586,62 +580,15 @@ pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
         claims.extend(friction.1);
     }
     let _ = writeln!(s, "## The paper's claims, checked\n\n{}", claims_table(&claims));
+    let robots = cross_robot_claims(out)?;
+    if !robots.is_empty() {
+        let _ = writeln!(
+            s,
+            "## Across robots: the claims of sec. V-A on each arm's Figure 1\n\nEach robot's own `fig1` (this folder's, and `<robot>/fig1` written by `sweep --robot`); the trajectory of other robots is fitted to their joint limits (see `nac_experiments::robots`).\n\n{}",
+            robots_table(&robots)
+        );
+    }
     Ok(s)
-}
-
-/// One row of the `trials.csv` of a friction experiment: the columns the
-/// summary needs, with the extra ones.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FrictionRow {
-    /// The common columns.
-    pub trial: TrialRow,
-    /// `none`, `fixed` or `adapted`.
-    pub joint_params: String,
-    /// The joint parameters' gain.
-    pub joint_inv_gamma: f64,
-    /// The smallest adapted joint parameter over the run, if adapted.
-    pub min_joint_param: Option<f64>,
-    /// Fraction of ticks saturated.
-    pub saturated_frac: f64,
-    /// Encoder noise (deg).
-    pub noise_deg: f64,
-    /// Delay (ticks).
-    pub delay_ticks: usize,
-}
-
-/// Reads the `trials.csv` of an experiment with the extra columns.
-///
-/// # Errors
-/// [`ExperimentError::Csv`] naming the file, line and column.
-pub fn read_friction_trials(path: &Path) -> Result<Vec<FrictionRow>, ExperimentError> {
-    let trials = read_trials(path)?;
-    let (header, rows) = read_csv(path)?;
-    let c = Columns { path, header };
-    trials
-        .into_iter()
-        .zip(&rows)
-        .map(|(trial, (line, r))| {
-            let min: String = c.get(r, *line, "min_joint_param")?;
-            let min_joint_param = if min.is_empty() {
-                None
-            } else {
-                Some(min.parse().map_err(|_| ExperimentError::Csv {
-                    path: path.to_path_buf(),
-                    line: *line,
-                    message: format!("column `min_joint_param`: cannot parse `{min}`"),
-                })?)
-            };
-            Ok(FrictionRow {
-                trial,
-                joint_params: c.get(r, *line, "joint_params")?,
-                joint_inv_gamma: c.get(r, *line, "joint_inv_gamma")?,
-                min_joint_param,
-                saturated_frac: c.get(r, *line, "saturated_frac")?,
-                noise_deg: c.get(r, *line, "noise_deg")?,
-                delay_ticks: c.get(r, *line, "delay_ticks")?,
-            })
-        })
-        .collect()
 }
 
 /// Statistics of friction trials grouped by case, sigma, law and joint mode.
@@ -664,7 +611,9 @@ fn friction_groups(rows: &[FrictionRow]) -> Vec<FrictionGroup> {
     let mut map: BTreeMap<Key, Vec<&FrictionRow>> = BTreeMap::new();
     for r in rows {
         let t = &r.trial;
-        map.entry((t.case.clone(), t.sigma.to_bits(), law_order(&t.law), r.joint_params.clone())).or_default().push(r);
+        map.entry((t.case.clone(), t.sigma.to_bits(), law_order(t.law.key()), r.joint_params.clone()))
+            .or_default()
+            .push(r);
     }
     let mut out: Vec<FrictionGroup> = map
         .into_iter()
@@ -754,7 +703,7 @@ fn friction_claims(main: &[FrictionGroup], gains: &[FrictionGroup], all: &[Frict
     // that completed.
     let min_of = |law: &str, completed_only: bool| {
         all.iter()
-            .filter(|r| r.trial.law == law && !(completed_only && r.trial.diverged))
+            .filter(|r| r.trial.law.key() == law && !(completed_only && r.trial.diverged))
             .filter_map(|r| r.min_joint_param)
             .reduce(f64::min)
     };
@@ -823,7 +772,7 @@ fn friction_section(out: &Path) -> Result<(String, Vec<Claim>), ExperimentError>
         if !path.exists() {
             continue;
         }
-        let rows = read_friction_trials(&path)?;
+        let rows = rows_of(read_extended_trials(&path))?;
         let gs = friction_groups(&rows);
         let _ = writeln!(s, "## {name}\n\n{}", friction_table(&gs));
         match name {
@@ -855,7 +804,7 @@ mod tests {
     fn row(law: &str, sigma: f64, rms: f64, frac: f64) -> TrialRow {
         TrialRow {
             case: String::new(),
-            law: law.into(),
+            law: crate::results::Law::from_key(law).unwrap(),
             sigma,
             inv_gamma: 1.0,
             draw: 0,
@@ -865,6 +814,7 @@ mod tests {
             final_divergence: 1.0,
             diverged: false,
             redraws: 0,
+            line: 2,
         }
     }
 
@@ -889,6 +839,31 @@ mod tests {
             c.iter().map(|c| c.holds).collect::<Vec<_>>(),
             vec![Some(false), Some(false), Some(false), Some(false)]
         );
+    }
+
+    #[test]
+    fn robot_claims_follow_the_numbers() {
+        let mut rows = Vec::new();
+        for (sigma, eu) in [(0.1, 1.0), (0.4, 3.0)] {
+            rows.push(row("euclidean", sigma, eu, 0.95));
+            rows.push(row("const-pullback", sigma, 0.5, 0.0));
+            rows.push(row("natural", sigma, 0.4, 0.0));
+        }
+        let r = robot_claims("arm", &groups(&rows));
+        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(true); 3]);
+        assert!(r.claims[0].1.contains("2.00 (sigma 0.1) to 6.00 (sigma 0.4)"), "{}", r.claims[0].1);
+        assert_eq!(r.draws, 1);
+        // Euclidean below Const. pullback at one sigma, mostly consistent,
+        // and one Natural trial inconsistent for 1 % of its time.
+        rows[0] = row("euclidean", 0.1, 0.45, 0.2);
+        rows[2] = row("natural", 0.1, 0.4, 0.01);
+        let r = robot_claims("arm", &groups(&rows));
+        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(false); 3]);
+        assert!(r.claims[0].1.contains("fails at sigma 0.1"), "{}", r.claims[0].1);
+        assert!(r.claims[2].1.contains("1.000 %"), "{}", r.claims[2].1);
+        let table = robots_table(&[r]);
+        assert_eq!(table.lines().count(), 3);
+        assert!(table.contains("| arm | 1 | **does not hold**"), "{table}");
     }
 
     fn friction_row(law: &str, mode: &str, sigma: f64, case: &str, rms: f64, min: Option<f64>) -> FrictionRow {

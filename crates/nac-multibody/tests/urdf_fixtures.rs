@@ -158,3 +158,41 @@ fn malformed_xml_names_the_line_in_the_users_file() {
     assert!(matches!(err, ModelError::Parse { .. }), "{err:?}");
     assert!(err.to_string().contains("line 6"), "{err}");
 }
+
+/// The masses written in a URDF file, read with a plain text scan (not the
+/// loader): `<mass value="...">` of every link, and of the root link.
+fn file_masses(path: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.match_indices("<mass value=\"")
+        .map(|(i, m)| {
+            let rest = &text[i + m.len()..];
+            rest[..rest.find('"').unwrap()].parse::<f64>().unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn bundled_panda_and_ur5_load_with_their_known_kinematics_and_masses() {
+    // (file, joints, base link mass as written, frame, its position at q = 0)
+    // Panda at q = 0: flange (panda_link8) at x = a4 = 0.088, z = 0.333 +
+    // 0.316 + 0.384 - 0.107 = 0.926 (Franka's DH table). UR5 at q = 0:
+    // ee_link at (a2 + a3, d4 + d6, d1 - d5) = (0.81725, 0.19145, -0.005491)
+    // (Universal Robots' DH parameters; ROS base turned by pi about z).
+    let cases = [
+        ("panda.urdf", 7, 0.629769, "panda_link8", [0.088, 0.0, 0.926]),
+        ("ur5.urdf", 6, 4.0, "ee_link", [0.81725, 0.19145, -0.005491]),
+    ];
+    for (file, n, base_mass, frame, at) in cases {
+        let (model, report) = Model::from_urdf_file_reported(asset(file), &UrdfOptions::default()).unwrap();
+        assert_eq!(model.nv(), n, "{file}");
+        let total: f64 = file_masses(&asset(file)).iter().sum();
+        assert!((report.moving_mass() + report.base_mass - total).abs() < 1e-12, "{file}: {report}");
+        assert!((report.base_mass - base_mass).abs() < 1e-12, "{file}");
+        assert!(report.bodies.iter().all(|b| b.margin.is_some_and(|m| m > 0.0)), "{file}: all consistent");
+        let mut data = Data::new(&model);
+        forward_kinematics(&model, &mut data, &vec![0.0; n]).unwrap();
+        let p = frame_pose(&data, &model.frame(frame).unwrap()).trans;
+        let want = nac_spatial::Vec3::from(at);
+        assert!((p - want).norm() < 1e-9, "{file}: {frame} at {p}, expected {want}");
+    }
+}

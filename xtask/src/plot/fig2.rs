@@ -14,8 +14,8 @@ use super::common::{
     expect_single, fmt_value, font, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks,
     log_axis, log_bounds_px, mark_rows, marks_height, marks_legend, save,
 };
-use super::csvdata::{Round, Trial, read_rounds, read_trials};
-use super::stats::{Summary, summarize};
+use nac_experiments::results::{Round, Trial, read_rounds, read_trials};
+use nac_experiments::results::{Summary, summarize};
 use super::{Law, PlotError};
 
 /// Identifies one trial across `trials.csv` and `rounds.csv`.

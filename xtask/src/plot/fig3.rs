@@ -16,7 +16,7 @@ use super::common::{
     draw_mesh, err, expect_single, frame, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
     log_bounds, log_bounds_px, mark_rows, marks_height, marks_legend, nice_floor, save,
 };
-use super::csvdata::{Round, Sample, read_rounds, read_timeseries};
+use nac_experiments::results::{Round, Sample, read_rounds, read_timeseries};
 use super::fig2::{RoundSeries, diverged_trials, round_marks, round_points, round_series, round_ticks};
 use super::{Law, PlotError};
 

@@ -25,8 +25,8 @@ use super::common::{
     err, fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
     log_bounds_px, mark_rows, marks_height, marks_legend, named_axis, save,
 };
-use super::csvdata::{ExtendedTrial, read_extended_trials};
-use super::stats::{Summary, summarize};
+use nac_experiments::results::{ExtendedTrial, read_extended_trials};
+use nac_experiments::results::{Summary, summarize};
 use super::{Law, PlotError};
 
 /// One law's statistics at one abscissa.

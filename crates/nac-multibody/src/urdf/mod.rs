@@ -313,15 +313,18 @@ fn parse_reported(text: &str, origin: &str, options: &UrdfOptions) -> Result<(Mo
         let name = model.body_name(i).to_string();
         let massless = phi.iter().all(|x| *x == 0.0);
         let margin = (!massless).then(|| nac_spd::consistency(phi).relative());
+        let triangle_margin = nac_spd::triangle_inequalities(phi).relative_margin();
         let com = if phi[0] != 0.0 { [phi[1] / phi[0], phi[2] / phi[0], phi[3] / phi[0]] } else { [0.0; 3] };
         if massless {
             warnings.push(UrdfWarning::MasslessBody { link: name.clone() });
-        } else if let Some(m) = margin
-            && m < NEAR_INCONSISTENT_MARGIN
-        {
-            warnings.push(UrdfWarning::NearlyInconsistent { link: name.clone(), margin: m });
+        } else {
+            let t = triangle_margin.unwrap_or(f64::NAN);
+            let inconsistent = margin.is_some_and(|m| !(m > 0.0));
+            if inconsistent || !(t >= NEAR_INCONSISTENT_MARGIN) {
+                warnings.push(UrdfWarning::NearlyInconsistent { link: name.clone(), margin: t });
+            }
         }
-        bodies.push(BodySummary { name, mass: phi[0], com, margin, merged });
+        bodies.push(BodySummary { name, mass: phi[0], com, margin, triangle_margin, merged });
     }
     let report = UrdfReport {
         robot: robot.name.clone(),

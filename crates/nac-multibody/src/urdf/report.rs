@@ -5,11 +5,13 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-/// Bodies whose pseudo-inertia's smallest relative eigenvalue
-/// (`lambda_min / lambda_max` of `P = f(phi)`) is below this are reported as
-/// nearly inconsistent: a small perturbation of their parameters (such as
-/// the study's noise on the initial estimate) leaves the consistent set.
-pub const NEAR_INCONSISTENT_MARGIN: f64 = 1e-4;
+/// Bodies whose principal moments about the centre of mass `J1 <= J2 <= J3`
+/// have a triangle margin `(J1 + J2 - J3) / (J1 + J2 + J3)` below this are
+/// reported as nearly inconsistent: a relative perturbation of their
+/// parameters of about this size (such as the study's noise on the initial
+/// estimate) can leave the consistent set. Unlike the pseudo-inertia's
+/// relative eigenvalue, this margin does not depend on units or size.
+pub const NEAR_INCONSISTENT_MARGIN: f64 = 0.01;
 
 /// A mimic relation found in the file (`<mimic joint multiplier offset>`).
 #[derive(Clone, Debug, PartialEq)]
@@ -53,6 +55,10 @@ pub struct BodySummary {
     /// The pseudo-inertia's smallest eigenvalue relative to its largest:
     /// positive if physically consistent; `None` for a massless body.
     pub margin: Option<f64>,
+    /// The triangle margin of the principal moments about the centre of
+    /// mass, `(J1 + J2 - J3) / (J1 + J2 + J3)` (see
+    /// [`NEAR_INCONSISTENT_MARGIN`]); `None` for a body without positive mass.
+    pub triangle_margin: Option<f64>,
     /// Links merged into this body through fixed joints.
     pub merged: Vec<String>,
 }
@@ -73,12 +79,13 @@ pub enum UrdfWarning {
         /// The link.
         link: String,
     },
-    /// A body whose consistency margin is below [`NEAR_INCONSISTENT_MARGIN`]
-    /// (or negative: loaded only because consistency checks were off).
+    /// A body whose triangle margin is below [`NEAR_INCONSISTENT_MARGIN`],
+    /// or that is inconsistent (loaded only because consistency checks were
+    /// off).
     NearlyInconsistent {
         /// The link.
         link: String,
-        /// Its margin.
+        /// Its triangle margin (negative or NaN if inconsistent).
         margin: f64,
     },
     /// A link attached by a fixed joint, merged into a moving body (or the
@@ -104,12 +111,12 @@ impl fmt::Display for UrdfWarning {
             UrdfWarning::MasslessBody { link } => {
                 write!(f, "link `{link}` moves but has no inertia (a massless intermediate link)")
             }
-            UrdfWarning::NearlyInconsistent { link, margin } if *margin <= 0.0 => {
-                write!(f, "link `{link}` is physically inconsistent (margin {margin:.3e})")
+            UrdfWarning::NearlyInconsistent { link, margin } if !(*margin > 0.0) => {
+                write!(f, "link `{link}` is physically inconsistent (triangle margin {margin:.3e})")
             }
             UrdfWarning::NearlyInconsistent { link, margin } => write!(
                 f,
-                "link `{link}` is nearly inconsistent (margin {margin:.3e} < {NEAR_INCONSISTENT_MARGIN:e}): small parameter errors leave the consistent set"
+                "link `{link}` is nearly inconsistent (triangle margin {margin:.4} < {NEAR_INCONSISTENT_MARGIN}): relative parameter errors of that size can leave the consistent set"
             ),
             UrdfWarning::MergedFixedLink { link, into } => {
                 write!(f, "link `{link}` is fixed: merged into `{into}` and kept as a frame")
@@ -165,22 +172,29 @@ impl fmt::Display for UrdfReport {
             )?;
         }
         writeln!(f)?;
-        writeln!(f, "{:>3}  {:<24} {:>10} {:>10} {:>11}  merged links", "#", "body", "mass (kg)", "|com| (m)", "margin")?;
+        writeln!(
+            f,
+            "{:>3}  {:<24} {:>10} {:>10} {:>11} {:>9}  merged links",
+            "#", "body", "mass (kg)", "|com| (m)", "eig margin", "triangle"
+        )?;
         for (i, b) in self.bodies.iter().enumerate() {
             let margin = b.margin.map_or("massless".to_string(), |m| format!("{m:.3e}"));
+            let triangle = b.triangle_margin.map_or("-".to_string(), |m| format!("{m:.4}"));
             writeln!(
                 f,
-                "{i:>3}  {:<24} {:>10.4} {:>10.4} {:>11}  {}",
+                "{i:>3}  {:<24} {:>10.4} {:>10.4} {:>11} {:>9}  {}",
                 b.name,
                 b.mass,
                 b.com_offset(),
                 margin,
+                triangle,
                 b.merged.join(", ")
             )?;
         }
         writeln!(f)?;
         writeln!(f, "total moving mass {:.4} kg (base {:.4} kg)", self.moving_mass(), self.base_mass)?;
-        writeln!(f, "margin: smallest eigenvalue of the pseudo-inertia relative to its largest (> 0: consistent)")?;
+        writeln!(f, "eig margin: smallest eigenvalue of the pseudo-inertia relative to its largest (> 0: consistent)")?;
+        writeln!(f, "triangle: (J1 + J2 - J3) / (J1 + J2 + J3) of the principal moments about the centre of mass")?;
         if !self.ignored.is_empty() {
             let list: Vec<String> = self.ignored.iter().map(|(k, v)| format!("{v} <{k}>")).collect();
             writeln!(f, "ignored (no effect on dynamics): {}", list.join(", "))?;

@@ -1,4 +1,4 @@
-//! Reading and validating the experiment CSV files.
+//! Reading and validating the experiment CSV files (for the summary and the figures alike).
 //!
 //! Columns are located by header name, so the order is free and unknown
 //! extra columns are ignored. Only the columns listed below are read; a
@@ -8,7 +8,8 @@
 //!
 //! | file             | columns read |
 //! |------------------|--------------|
-//! | `trials.csv`     | `case, law, sigma, inv_gamma, draw, rms_deg, frac_inconsistent, diverged` |
+//! | `trials.csv`     | `case, law, sigma, inv_gamma, draw, rms_deg, rms_last_round_deg, frac_inconsistent, final_divergence, diverged, redraws` |
+//! | `trials.csv` of extended experiments, also | `joint_params, joint_inv_gamma, min_joint_param, saturated_frac, noise_deg, delay_ticks` |
 //! | `rounds.csv`     | `case, law, sigma, inv_gamma, draw, round, amplitude, rms_deg` |
 //! | `timeseries.csv` | `case, law, draw, t, rms_inst_deg` |
 //!
@@ -17,14 +18,15 @@
 //! with `diverged=false` must have a finite non-negative `rms_deg` and a
 //! `frac_inconsistent` in `[0, 1]`; diverged rows may hold `inf`/`NaN` there.
 //! In `rounds.csv` and `timeseries.csv` non-finite errors are allowed (the
-//! figures skip them) but negative ones are not.
+//! figures skip them) but negative ones are not. `min_joint_param` may be
+//! empty (no joint parameter adapted).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use csv::StringRecord;
 
-use super::{Law, PlotError};
+use super::{Law, ResultsError};
 
 /// One row of `trials.csv`: the summary of one simulated trial.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,10 +43,16 @@ pub struct Trial {
     pub draw: u64,
     /// Joint tracking RMS error over the whole trial, in degrees.
     pub rms_deg: f64,
+    /// RMS error over the last round, in degrees.
+    pub rms_last_round_deg: f64,
     /// Fraction (0 to 1) of the operation time with a physically inconsistent estimate.
     pub frac_inconsistent: f64,
+    /// Divergence of the final estimate from the truth (may be non-finite).
+    pub final_divergence: f64,
     /// Whether the trial diverged (its error columns are then not meaningful).
     pub diverged: bool,
+    /// How many link estimates of this draw were redrawn for consistency.
+    pub redraws: u64,
     /// 1-based line of the row in the file (header = line 1).
     pub line: u64,
 }
@@ -89,8 +97,8 @@ pub struct Sample {
     pub line: u64,
 }
 
-/// Reads and validates `trials.csv`. An absent file is [`PlotError::MissingFile`].
-pub fn read_trials(path: &Path) -> Result<Vec<Trial>, PlotError> {
+/// Reads and validates `trials.csv`. An absent file is [`ResultsError::MissingFile`].
+pub fn read_trials(path: &Path) -> Result<Vec<Trial>, ResultsError> {
     let mut table = Table::open(path)?;
     let case = table.column("case")?;
     let law = table.column("law")?;
@@ -98,8 +106,11 @@ pub fn read_trials(path: &Path) -> Result<Vec<Trial>, PlotError> {
     let inv_gamma = table.column("inv_gamma")?;
     let draw = table.column("draw")?;
     let rms = table.column("rms_deg")?;
+    let rms_last = table.column("rms_last_round_deg")?;
     let frac = table.column("frac_inconsistent")?;
+    let divergence = table.column("final_divergence")?;
     let diverged = table.column("diverged")?;
+    let redraws = table.column("redraws")?;
     table.rows(|row| {
         let diverged = row.boolean(diverged)?;
         let rms_deg = row.number(rms)?;
@@ -124,8 +135,11 @@ pub fn read_trials(path: &Path) -> Result<Vec<Trial>, PlotError> {
             inv_gamma: row.non_negative(inv_gamma)?,
             draw: row.integer(draw)?,
             rms_deg,
+            rms_last_round_deg: row.number(rms_last)?,
             frac_inconsistent,
+            final_divergence: row.number(divergence)?,
             diverged,
+            redraws: row.integer(redraws)?,
             line: row.line,
         })
     })
@@ -142,6 +156,11 @@ pub struct ExtendedTrial {
     pub joint_params: String,
     /// `joint_inv_gamma`: the joint parameters' gain (0 when not adapted).
     pub joint_inv_gamma: f64,
+    /// `min_joint_param`: the smallest adapted joint parameter over the run
+    /// (`None` when none is adapted: an empty field).
+    pub min_joint_param: Option<f64>,
+    /// `saturated_frac`: fraction of ticks with some joint's torque saturated.
+    pub saturated_frac: f64,
     /// `noise_deg`: encoder noise (deg).
     pub noise_deg: f64,
     /// `delay_ticks`: control delay (ticks).
@@ -150,11 +169,13 @@ pub struct ExtendedTrial {
 
 /// Reads and validates the `trials.csv` of an extended experiment (the
 /// common columns as [`read_trials`] and the extra ones).
-pub fn read_extended_trials(path: &Path) -> Result<Vec<ExtendedTrial>, PlotError> {
+pub fn read_extended_trials(path: &Path) -> Result<Vec<ExtendedTrial>, ResultsError> {
     let trials = read_trials(path)?;
     let mut table = Table::open(path)?;
     let mode = table.column("joint_params")?;
     let gain = table.column("joint_inv_gamma")?;
+    let min = table.column("min_joint_param")?;
+    let saturated = table.column("saturated_frac")?;
     let noise = table.column("noise_deg")?;
     let delay = table.column("delay_ticks")?;
     let mut k = 0;
@@ -167,6 +188,8 @@ pub fn read_extended_trials(path: &Path) -> Result<Vec<ExtendedTrial>, PlotError
             trial: trials[k].clone(),
             joint_params,
             joint_inv_gamma: row.non_negative(gain)?,
+            min_joint_param: if row.text(min).is_empty() { None } else { Some(row.number(min)?) },
+            saturated_frac: row.non_negative(saturated)?,
             noise_deg: row.non_negative(noise)?,
             delay_ticks: row.integer(delay)?,
         };
@@ -175,8 +198,8 @@ pub fn read_extended_trials(path: &Path) -> Result<Vec<ExtendedTrial>, PlotError
     })
 }
 
-/// Reads and validates `rounds.csv`. An absent file is [`PlotError::MissingFile`].
-pub fn read_rounds(path: &Path) -> Result<Vec<Round>, PlotError> {
+/// Reads and validates `rounds.csv`. An absent file is [`ResultsError::MissingFile`].
+pub fn read_rounds(path: &Path) -> Result<Vec<Round>, ResultsError> {
     let mut table = Table::open(path)?;
     let case = table.column("case")?;
     let law = table.column("law")?;
@@ -210,8 +233,8 @@ pub fn read_rounds(path: &Path) -> Result<Vec<Round>, PlotError> {
     })
 }
 
-/// Reads and validates `timeseries.csv`. An absent file is [`PlotError::MissingFile`].
-pub fn read_timeseries(path: &Path) -> Result<Vec<Sample>, PlotError> {
+/// Reads and validates `timeseries.csv`. An absent file is [`ResultsError::MissingFile`].
+pub fn read_timeseries(path: &Path) -> Result<Vec<Sample>, ResultsError> {
     let mut table = Table::open(path)?;
     let case = table.column("case")?;
     let law = table.column("law")?;
@@ -249,12 +272,12 @@ struct Table {
 }
 
 impl Table {
-    fn open(path: &Path) -> Result<Self, PlotError> {
+    fn open(path: &Path) -> Result<Self, ResultsError> {
         let file = File::open(path).map_err(|source| {
             if source.kind() == std::io::ErrorKind::NotFound {
-                PlotError::MissingFile { path: path.to_owned() }
+                ResultsError::MissingFile { path: path.to_owned() }
             } else {
-                PlotError::Io { path: path.to_owned(), source }
+                ResultsError::Io { path: path.to_owned(), source }
             }
         })?;
         let mut reader = csv::ReaderBuilder::new().has_headers(true).trim(csv::Trim::All).from_reader(file);
@@ -262,10 +285,10 @@ impl Table {
         Ok(Self { path: path.to_owned(), reader, header })
     }
 
-    fn column(&self, name: &'static str) -> Result<Col, PlotError> {
+    fn column(&self, name: &'static str) -> Result<Col, ResultsError> {
         match self.header.iter().position(|h| h == name) {
             Some(index) => Ok(Col { index, name }),
-            None => Err(PlotError::MissingColumn {
+            None => Err(ResultsError::MissingColumn {
                 path: self.path.clone(),
                 column: name.to_owned(),
                 header: self.header.iter().collect::<Vec<_>>().join(","),
@@ -274,7 +297,7 @@ impl Table {
     }
 
     /// Parses every data row with `parse`; an empty table is an error.
-    fn rows<T>(&mut self, mut parse: impl FnMut(&Row<'_>) -> Result<T, PlotError>) -> Result<Vec<T>, PlotError> {
+    fn rows<T>(&mut self, mut parse: impl FnMut(&Row<'_>) -> Result<T, ResultsError>) -> Result<Vec<T>, ResultsError> {
         let mut out = Vec::new();
         let mut record = StringRecord::new();
         while self.reader.read_record(&mut record).map_err(|e| csv_error(&self.path, &e))? {
@@ -282,26 +305,26 @@ impl Table {
             out.push(parse(&Row { path: &self.path, line, record: &record })?);
         }
         if out.is_empty() {
-            return Err(PlotError::Empty { path: self.path.clone() });
+            return Err(ResultsError::Empty { path: self.path.clone() });
         }
         Ok(out)
     }
 }
 
-/// Converts a CSV parser error into a [`PlotError`] with the line number.
-fn csv_error(path: &Path, error: &csv::Error) -> PlotError {
+/// Converts a CSV parser error into a [`ResultsError`] with the line number.
+fn csv_error(path: &Path, error: &csv::Error) -> ResultsError {
     let line = error.position().map_or(0, csv::Position::line);
     let message = match error.kind() {
         csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
             format!("expected {expected_len} fields as in the header, found {len}")
         }
         csv::ErrorKind::Io(e) => {
-            return PlotError::Io { path: path.to_owned(), source: std::io::Error::new(e.kind(), e.to_string()) };
+            return ResultsError::Io { path: path.to_owned(), source: std::io::Error::new(e.kind(), e.to_string()) };
         }
         csv::ErrorKind::Utf8 { err, .. } => format!("invalid UTF-8: {err}"),
         _ => error.to_string(),
     };
-    PlotError::Malformed { path: path.to_owned(), line, message }
+    ResultsError::Malformed { path: path.to_owned(), line, message }
 }
 
 /// One data record with its location, for error messages.
@@ -316,8 +339,8 @@ impl Row<'_> {
         self.record.get(col.index).unwrap_or("")
     }
 
-    fn parse_error(&self, col: Col, expected: &'static str) -> PlotError {
-        PlotError::Parse {
+    fn parse_error(&self, col: Col, expected: &'static str) -> ResultsError {
+        ResultsError::Parse {
             path: self.path.to_owned(),
             line: self.line,
             column: col.name.to_owned(),
@@ -326,8 +349,8 @@ impl Row<'_> {
         }
     }
 
-    fn invalid(&self, col: Col, message: &str) -> PlotError {
-        PlotError::Invalid {
+    fn invalid(&self, col: Col, message: &str) -> ResultsError {
+        ResultsError::Invalid {
             path: self.path.to_owned(),
             line: self.line,
             column: col.name.to_owned(),
@@ -336,16 +359,16 @@ impl Row<'_> {
     }
 
     /// Any float, including `inf` and `NaN`.
-    fn number(&self, col: Col) -> Result<f64, PlotError> {
+    fn number(&self, col: Col) -> Result<f64, ResultsError> {
         self.text(col).parse::<f64>().map_err(|_| self.parse_error(col, "a number"))
     }
 
-    fn finite(&self, col: Col) -> Result<f64, PlotError> {
+    fn finite(&self, col: Col) -> Result<f64, ResultsError> {
         let value = self.number(col)?;
         if value.is_finite() { Ok(value) } else { Err(self.invalid(col, "must be finite")) }
     }
 
-    fn non_negative(&self, col: Col) -> Result<f64, PlotError> {
+    fn non_negative(&self, col: Col) -> Result<f64, ResultsError> {
         let value = self.number(col)?;
         if value.is_finite() && value >= 0.0 {
             // Normalise -0.0 so that values can be grouped by their bits.
@@ -355,11 +378,11 @@ impl Row<'_> {
         }
     }
 
-    fn integer(&self, col: Col) -> Result<u64, PlotError> {
+    fn integer(&self, col: Col) -> Result<u64, ResultsError> {
         self.text(col).parse::<u64>().map_err(|_| self.parse_error(col, "a non-negative integer"))
     }
 
-    fn boolean(&self, col: Col) -> Result<bool, PlotError> {
+    fn boolean(&self, col: Col) -> Result<bool, ResultsError> {
         match self.text(col) {
             "true" => Ok(true),
             "false" => Ok(false),
@@ -367,7 +390,7 @@ impl Row<'_> {
         }
     }
 
-    fn law(&self, col: Col) -> Result<Law, PlotError> {
+    fn law(&self, col: Col) -> Result<Law, ResultsError> {
         Law::from_key(self.text(col)).ok_or_else(|| {
             self.parse_error(
                 col,

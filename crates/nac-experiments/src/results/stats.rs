@@ -1,4 +1,4 @@
-//! Small descriptive statistics used by the figures.
+//! Descriptive statistics over draws, used by the figures and the summary.
 //!
 //! All functions take a slice of values that must not contain `NaN`
 //! (callers filter non-finite values first) and return `None` when the
@@ -66,6 +66,12 @@ pub struct Summary {
     pub p90: f64,
     /// Maximum.
     pub max: f64,
+}
+
+impl Summary {
+    /// The summary of an empty sample: every field zero.
+    pub const EMPTY: Summary =
+        Summary { n: 0, mean: 0.0, std: 0.0, min: 0.0, p10: 0.0, median: 0.0, p90: 0.0, max: 0.0 };
 }
 
 /// Summarises `values`, `None` for an empty slice.
