@@ -8,10 +8,13 @@ cargo xtask <command>
 Commands:
   help        print this help
   sweep       run experiments: [--experiment NAME|all|FILE.toml] [--draws N]
-              [--quick] [--threads N] [--batch K] [--shard K/N] [--out DIR]  (resumable)
-  merge       join the shards of `sweep --shard K/N` runs: [--experiment ...] [--out DIR]
+              [--quick] [--threads N] [--batch K] [--shard K/N] [--out DIR]
+              [--robot URDF] [--payload-frame NAME]  (resumable)
+  merge       join the shards of `sweep --shard K/N` runs, with the configuration
+              they recorded: [--experiment NAME|all] [--robot URDF] [--out DIR]
   plot        render the figures from the sweeps' CSV files: [--out DIR]
-  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--batch K] [--out DIR]
+  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--draws N]
+              [--threads N] [--batch K] [--out DIR] [--robot URDF] [--payload-frame NAME]
   show NAME   print a built-in experiment as TOML
   inspect URDF  what the loader makes of a robot file: joints, masses, consistency
               margins, centre-of-mass offsets, warnings
@@ -19,7 +22,8 @@ Commands:
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
 friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
 
-Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild
+Outputs go to target/nac/ (target/nac-quick/ with --quick); with --robot R other
+than the WAM, to target/nac/<R's file name>/ with the same layout. Heavy commands rebuild
 and run themselves in release mode.
 ";
 

@@ -9,6 +9,10 @@
 //!   not reproducible, so it is kept apart; trials run together on the
 //!   batched plant each get their batch's time divided by its size).
 //!
+//! The study on another robot (`cargo xtask sweep --robot R`) writes the same
+//! layout one level down, under `<robot>/` (the robot file's name); the
+//! WAM's results stay directly under the output folder.
+//!
 //! Every file lists trials in enumeration order, whatever the number of
 //! threads, so a seed always gives byte-identical CSV. A trial's rows are
 //! written to the other files before its `trials.csv` row, which commits it.
