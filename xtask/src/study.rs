@@ -152,11 +152,8 @@ impl RobotChoice {
             return Ok(RobotChoice::Wam);
         };
         let root = workspace_root();
-        let absolute = if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            std::env::current_dir().map_err(|e| e.to_string())?.join(p)
-        };
+        let absolute =
+            if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().map_err(|e| e.to_string())?.join(p) };
         let canonical = absolute.canonicalize().map_err(|e| format!("--robot {}: {e}", p.display()))?;
         let wam = root.join(paper::WAM_URDF).canonicalize().ok();
         if wam.as_ref() == Some(&canonical) {
@@ -189,7 +186,7 @@ impl RobotChoice {
     /// fit it.
     pub fn adapt(&self, exp: Experiment) -> Result<ForRobot, String> {
         match self {
-            RobotChoice::Wam => Ok(ForRobot::Run(exp)),
+            RobotChoice::Wam => Ok(ForRobot::Run(Box::new(exp))),
             RobotChoice::Other { path, payload_frame, .. } => {
                 let mut probe = exp.clone();
                 probe.robot = path.clone();
@@ -212,14 +209,18 @@ impl SelectArgs {
     /// The experiments to run on the chosen robot (skipped ones reported).
     fn experiments_for(&self, robot: &RobotChoice) -> Result<Vec<Experiment>, String> {
         let list = self.experiments()?;
-        if *robot != RobotChoice::Wam && !paper::BUILT_IN.contains(&self.experiment.as_str()) && self.experiment != "all"
+        if *robot != RobotChoice::Wam
+            && !paper::BUILT_IN.contains(&self.experiment.as_str())
+            && self.experiment != "all"
         {
-            return Err("--robot applies to the built-in experiments; in an experiment file, set `robot` instead".into());
+            return Err(
+                "--robot applies to the built-in experiments; in an experiment file, set `robot` instead".into()
+            );
         }
         let mut out = Vec::new();
         for e in list {
             match robot.adapt(e)? {
-                ForRobot::Run(e) => out.push(e),
+                ForRobot::Run(e) => out.push(*e),
                 ForRobot::Skip { reason } => println!("skipped: {reason}"),
             }
         }

@@ -32,10 +32,12 @@ pub use realism::{
     FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
 };
 pub use runner::{
-    BATCH_WIDTHS, DEFAULT_BATCH, FieldDifference, RunOptions, RunReport, Shard, differing_fields, experiment_dir, merge, run,
+    BATCH_WIDTHS, DEFAULT_BATCH, FieldDifference, RunOptions, RunReport, Shard, differing_fields, experiment_dir,
+    merge, run,
 };
 pub use spec::{
-    Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectoryJoints, TrajectorySpec,
+    Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectoryJoints,
+    TrajectorySpec,
 };
 pub use trial::{Trial, TrialOutput, TrialSpace, draw_seed, enumerate, models, run_batch, run_trial};
 

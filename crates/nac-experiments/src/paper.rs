@@ -76,7 +76,11 @@ pub fn fig1() -> Experiment {
 pub fn fig2() -> Experiment {
     let seq = [0.4, 0.6, 0.8, 1.0, 1.2];
     Experiment {
-        trajectory: TrajectorySpec { period: 5.0, amplitudes: seq.iter().cycle().take(15).copied().collect(), joints: None },
+        trajectory: TrajectorySpec {
+            period: 5.0,
+            amplitudes: seq.iter().cycle().take(15).copied().collect(),
+            joints: None,
+        },
         ..base(
             "fig2",
             "Per-round RMS error over a varied sequence of trajectory amplitudes at sigma = 0.4 (paper Fig. 2)",

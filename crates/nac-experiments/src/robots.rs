@@ -8,8 +8,7 @@
 //! - **the trajectory, fitted to the joint limits** ([`shape_for_limits`]):
 //!   joint `i` with limits `[l_i, u_i]` (range `r_i = u_i - l_i`) follows
 //!   `c_i + s_i A_k (cos(2 pi t / T) - 1)` with
-//!   $$ s_i = \min\left(1, \frac{f\, r_i}{2 A_{max}}\right), \qquad
-//!      c_i = \frac{l_i + u_i}{2} + s_i A_{max}, \qquad f = 0.8, $$
+//!   $$ s_i = \min\left(1, \frac{f\, r_i}{2 A_{max}}\right), \qquad c_i = \frac{l_i + u_i}{2} + s_i A_{max}, \qquad f = 0.8, $$
 //!   `A_max` the experiment's largest round amplitude. So the swing
 //!   `[c_i - 2 s_i A_k, c_i]` is centred in the limits and covers at most
 //!   80 % of the range (10 % margin each side at `A_max`); `s_i = 1` (the
@@ -33,7 +32,7 @@ pub const RANGE_FRACTION: f64 = 0.8;
 #[derive(Clone, Debug, PartialEq)]
 pub enum ForRobot {
     /// The experiment adapted to the robot.
-    Run(Experiment),
+    Run(Box<Experiment>),
     /// It cannot run on this robot as it is.
     Skip {
         /// Why.
@@ -122,5 +121,5 @@ pub fn for_robot(
     }
     e.validate()?;
     e.validate_for(robot)?;
-    Ok(ForRobot::Run(e))
+    Ok(ForRobot::Run(Box::new(e)))
 }

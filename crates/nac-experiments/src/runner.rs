@@ -328,7 +328,11 @@ pub fn differing_fields(a: &str, b: &str) -> Vec<FieldDifference> {
     let mut out = Vec::new();
     match (a.parse::<toml::Table>(), b.parse::<toml::Table>()) {
         (Ok(x), Ok(y)) => walk("", Some(&toml::Value::Table(x)), Some(&toml::Value::Table(y)), &mut out),
-        _ => out.push(FieldDifference { field: "<file>".into(), first: "unreadable".into(), second: "unreadable".into() }),
+        _ => out.push(FieldDifference {
+            field: "<file>".into(),
+            first: "unreadable".into(),
+            second: "unreadable".into(),
+        }),
     }
     out
 }
@@ -357,8 +361,7 @@ pub fn merge(name: &str, out: &Path) -> Result<(Experiment, usize), ExperimentEr
     for e in entries {
         let e = e.map_err(io(&root))?;
         let folder = e.file_name().to_string_lossy().to_string();
-        let Some(shard) = folder.split_once("-of-").and_then(|(k, n)| format!("{k}/{n}").parse::<Shard>().ok())
-        else {
+        let Some(shard) = folder.split_once("-of-").and_then(|(k, n)| format!("{k}/{n}").parse::<Shard>().ok()) else {
             continue;
         };
         let dir = e.path().join(name);

@@ -412,9 +412,16 @@ pub fn robot_claims(robot: &str, gs: &[Group]) -> RobotClaims {
     } else {
         let worst = geo.iter().map(|g| g.max_frac_inconsistent).fold(0.0, f64::max);
         let trials: usize = geo.iter().map(|g| g.trials).sum();
-        (Some(worst == 0.0), format!("largest fraction of time inconsistent {:.3} % over {trials} trials", 100.0 * worst))
+        (
+            Some(worst == 0.0),
+            format!("largest fraction of time inconsistent {:.3} % over {trials} trials", 100.0 * worst),
+        )
     };
-    RobotClaims { robot: robot.to_string(), draws: gs.iter().map(|g| g.trials).min().unwrap_or(0), claims: [c1, c2, c3] }
+    RobotClaims {
+        robot: robot.to_string(),
+        draws: gs.iter().map(|g| g.trials).min().unwrap_or(0),
+        claims: [c1, c2, c3],
+    }
 }
 
 /// The cross-robot table of claims C1-C3 as Markdown.

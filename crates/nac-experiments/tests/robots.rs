@@ -31,7 +31,12 @@ fn check_inside_limits(exp: &Experiment, robot: &Model) {
         for (i, j) in robot.joints().iter().enumerate() {
             let (l, u) = (j.limits.lower, j.limits.upper);
             let margin = 0.5 * (1.0 - RANGE_FRACTION) * (u - l) * (1.0 - 1e-9);
-            assert!(d.q[i] >= l + margin && d.q[i] <= u - margin, "{}: joint {i} at {} outside [{l}, {u}]", exp.name, d.q[i]);
+            assert!(
+                d.q[i] >= l + margin && d.q[i] <= u - margin,
+                "{}: joint {i} at {} outside [{l}, {u}]",
+                exp.name,
+                d.q[i]
+            );
         }
     }
 }
@@ -49,7 +54,7 @@ fn built_in_experiments_on_the_panda_run_inside_its_limits_or_are_skipped() {
                     assert_eq!(frame, "panda_link7", "default: the last moving link");
                 }
                 // Everything else is the built-in experiment's.
-                let mut back = e.clone();
+                let mut back = (*e).clone();
                 back.robot = paper::WAM_URDF.into();
                 back.trajectory.joints = None;
                 if let Cases::Payload { frame, .. } = &mut back.cases {

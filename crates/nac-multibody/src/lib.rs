@@ -57,8 +57,9 @@ pub use algorithms::slotine_li::{slotine_li, slotine_li_with_adjoint};
 pub use data::Data;
 pub use error::{DynamicsError, ModelError};
 pub use joint::{Joint, JointKind, JointLimits, JointParams};
-pub use model::{Frame, Model, ModelBuilder, STANDARD_GRAVITY};
 pub use model::generic_configuration;
+pub use model::{Frame, Model, ModelBuilder, STANDARD_GRAVITY};
 pub use urdf::{
-    BodySummary, IGNORED_ELEMENTS, JointSummary, MimicSummary, NEAR_INCONSISTENT_MARGIN, UrdfOptions, UrdfReport, UrdfWarning,
+    BodySummary, IGNORED_ELEMENTS, JointSummary, MimicSummary, NEAR_INCONSISTENT_MARGIN, UrdfOptions, UrdfReport,
+    UrdfWarning,
 };

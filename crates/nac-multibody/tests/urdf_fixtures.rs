@@ -93,7 +93,11 @@ fn mimic_joint_loads_as_an_independent_joint() {
     let mimic = report.joints[1].mimic.as_ref().expect("mimic recorded");
     assert_eq!((mimic.joint.as_str(), mimic.multiplier, mimic.offset), ("finger_left", 1.0, 0.0));
     assert_eq!(report.joints[0].mimic, None);
-    assert!(report.warnings.contains(&UrdfWarning::MimicJoint { joint: "finger_right".into(), mimics: "finger_left".into() }));
+    assert!(
+        report
+            .warnings
+            .contains(&UrdfWarning::MimicJoint { joint: "finger_right".into(), mimics: "finger_left".into() })
+    );
     check_dynamics(&model);
     // Each finger's mass is felt by its own joint only (parallel branches).
     let mut data = Data::new(&model);
@@ -105,7 +109,10 @@ fn mimic_joint_loads_as_an_independent_joint() {
 fn floating_and_planar_joints_are_refused_by_name() {
     for kind in ["floating", "planar"] {
         let err = refuse(&format!("{kind}_joint.urdf"));
-        assert!(matches!(&err, ModelError::UnsupportedJoint { joint, .. } if *joint == format!("free_{kind}")), "{err:?}");
+        assert!(
+            matches!(&err, ModelError::UnsupportedJoint { joint, .. } if *joint == format!("free_{kind}")),
+            "{err:?}"
+        );
         let msg = err.to_string();
         assert!(msg.contains(&format!("`free_{kind}`")) && msg.contains("fixed base") && msg.contains(kind), "{msg}");
     }

@@ -12,9 +12,9 @@ use super::common::{
     expect_single, fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
     log_bounds_px, mark_rows, marks_height, marks_legend, save,
 };
-use nac_experiments::results::{Trial, read_trials};
-use nac_experiments::results::{Summary, summarize};
 use super::{Law, PlotError};
+use nac_experiments::results::{Summary, summarize};
+use nac_experiments::results::{Trial, read_trials};
 
 /// The statistics of one law at one noise level.
 struct SigmaPoint {

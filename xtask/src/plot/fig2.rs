@@ -14,9 +14,9 @@ use super::common::{
     expect_single, fmt_value, font, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks,
     log_axis, log_bounds_px, mark_rows, marks_height, marks_legend, save,
 };
+use super::{Law, PlotError};
 use nac_experiments::results::{Round, Trial, read_rounds, read_trials};
 use nac_experiments::results::{Summary, summarize};
-use super::{Law, PlotError};
 
 /// Identifies one trial across `trials.csv` and `rounds.csv`.
 pub(crate) type TrialKey = (Law, String, u64, u64, u64);

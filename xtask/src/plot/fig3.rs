@@ -16,9 +16,9 @@ use super::common::{
     draw_mesh, err, expect_single, frame, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
     log_bounds, log_bounds_px, mark_rows, marks_height, marks_legend, nice_floor, save,
 };
-use nac_experiments::results::{Round, Sample, read_rounds, read_timeseries};
 use super::fig2::{RoundSeries, diverged_trials, round_marks, round_points, round_series, round_ticks};
 use super::{Law, PlotError};
+use nac_experiments::results::{Round, Sample, read_rounds, read_timeseries};
 
 /// The payload cases of the paper, in its panel order.
 const PAPER_CASES: [&str; 3] = ["Sphere", "Ellipsoid1", "Ellipsoid2"];

@@ -25,9 +25,9 @@ use super::common::{
     err, fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
     log_bounds_px, mark_rows, marks_height, marks_legend, named_axis, save,
 };
+use super::{Law, PlotError};
 use nac_experiments::results::{ExtendedTrial, read_extended_trials};
 use nac_experiments::results::{Summary, summarize};
-use super::{Law, PlotError};
 
 /// One law's statistics at one abscissa.
 struct Point {

@@ -13,9 +13,9 @@ use super::common::{
     draw_mesh, err, expect_single, fmt_value, frame, key, labels_for_height, law_color, law_marker, log_axis,
     log_bounds_px, mark_rows, marks_height, marks_legend, nice_ceil, nice_floor, save,
 };
-use nac_experiments::results::{Trial, read_trials};
-use nac_experiments::results::{Summary, summarize};
 use super::{Law, PlotError};
+use nac_experiments::results::{Summary, summarize};
+use nac_experiments::results::{Trial, read_trials};
 
 /// Statistics of one law at one gain.
 struct GainPoint {

@@ -319,8 +319,8 @@ fn parse_reported(text: &str, origin: &str, options: &UrdfOptions) -> Result<(Mo
             warnings.push(UrdfWarning::MasslessBody { link: name.clone() });
         } else {
             let t = triangle_margin.unwrap_or(f64::NAN);
-            let inconsistent = margin.is_some_and(|m| !(m > 0.0));
-            if inconsistent || !(t >= NEAR_INCONSISTENT_MARGIN) {
+            let inconsistent = margin.is_some_and(|m| m.is_nan() || m <= 0.0);
+            if inconsistent || t.is_nan() || t < NEAR_INCONSISTENT_MARGIN {
                 warnings.push(UrdfWarning::NearlyInconsistent { link: name.clone(), margin: t });
             }
         }

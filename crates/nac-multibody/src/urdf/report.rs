@@ -111,7 +111,7 @@ impl fmt::Display for UrdfWarning {
             UrdfWarning::MasslessBody { link } => {
                 write!(f, "link `{link}` moves but has no inertia (a massless intermediate link)")
             }
-            UrdfWarning::NearlyInconsistent { link, margin } if !(*margin > 0.0) => {
+            UrdfWarning::NearlyInconsistent { link, margin } if margin.is_nan() || *margin <= 0.0 => {
                 write!(f, "link `{link}` is physically inconsistent (triangle margin {margin:.3e})")
             }
             UrdfWarning::NearlyInconsistent { link, margin } => write!(
@@ -158,13 +158,23 @@ impl UrdfReport {
 
 impl fmt::Display for UrdfReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "robot `{}` from {}: {} moving joints, base `{}`", self.robot, self.origin, self.joints.len(), self.base)?;
+        writeln!(
+            f,
+            "robot `{}` from {}: {} moving joints, base `{}`",
+            self.robot,
+            self.origin,
+            self.joints.len(),
+            self.base
+        )?;
         writeln!(f)?;
-        writeln!(f, "{:>3}  {:<24} {:<10} {:<22} {:>9} {:>9}  mimic", "#", "joint", "type", "parent", "lower", "upper")?;
+        writeln!(
+            f,
+            "{:>3}  {:<24} {:<10} {:<22} {:>9} {:>9}  mimic",
+            "#", "joint", "type", "parent", "lower", "upper"
+        )?;
         for (i, j) in self.joints.iter().enumerate() {
-            let mimic = j.mimic.as_ref().map_or(String::new(), |m| {
-                format!("{} x {} + {}", m.joint, m.multiplier, m.offset)
-            });
+            let mimic =
+                j.mimic.as_ref().map_or(String::new(), |m| format!("{} x {} + {}", m.joint, m.multiplier, m.offset));
             writeln!(
                 f,
                 "{i:>3}  {:<24} {:<10} {:<22} {:>9.4} {:>9.4}  {mimic}",
