@@ -15,6 +15,7 @@ Commands:
   plot        render the figures from the sweeps' CSV files: [--out DIR]
   reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--draws N]
               [--threads N] [--batch K] [--out DIR] [--robot URDF] [--payload-frame NAME]
+  summary     write summary.md from the CSV files only: [--out DIR]
   show NAME   print a built-in experiment as TOML
   inspect URDF  what the loader makes of a robot file: joints, masses, consistency
               margins, centre-of-mass offsets, warnings
@@ -76,7 +77,7 @@ fn main() -> ExitCode {
         }
         Some("plot") => report(xtask::plot::run_plot(&args[1..])),
         Some("inspect") => report(xtask::inspect::run_inspect(&args[1..])),
-        Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),
+        Some("sweep" | "merge" | "reproduce" | "show" | "summary") => report(xtask::study::run_study(&args)),
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");
             ExitCode::from(2)

@@ -28,6 +28,13 @@ enum Command {
     Merge(MergeArgs),
     /// Sweep every experiment, plot, and write summary.md.
     Reproduce(ReproduceArgs),
+    /// Write summary.md (tables, the paper's claims, the cross-robot table)
+    /// from the CSV files under the output folder, without running anything.
+    Summary {
+        /// Output folder (default target/nac).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Print an experiment as TOML (a starting point for your own).
     Show {
         /// Built-in name (fig1, fig2, fig3, gains, friction, friction-noise, friction-delay, friction-gains).
@@ -309,6 +316,15 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         Command::Reproduce(a) => reproduce(&a),
+        Command::Summary { out } => {
+            let out = out.unwrap_or_else(|| default_out(false));
+            let md = summary::summary_markdown(&out).map_err(|e| e.to_string())?;
+            let path = out.join("summary.md");
+            std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
+            print!("{md}");
+            println!("wrote {}", path.display());
+            Ok(())
+        }
         Command::Show { name } => {
             print!("{}", paper::built_in(&name).map_err(|e| e.to_string())?.to_toml());
             Ok(())
