@@ -8,10 +8,14 @@ cargo xtask <command>
 Commands:
   help        print this help
   sweep       run experiments: [--experiment NAME|all|FILE.toml] [--draws N]
-              [--quick] [--threads N] [--batch K] [--shard K/N] [--out DIR]  (resumable)
-  merge       join the shards of `sweep --shard K/N` runs: [--experiment ...] [--out DIR]
+              [--quick] [--threads N] [--batch K] [--shard K/N] [--out DIR]
+              [--robot URDF] [--payload-frame NAME]  (resumable)
+  merge       join the shards of `sweep --shard K/N` runs, with the configuration
+              they recorded: [--experiment NAME|all] [--robot URDF] [--out DIR]
   plot        render the figures from the sweeps' CSV files: [--out DIR]
-  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--batch K] [--out DIR]
+  reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--draws N]
+              [--threads N] [--batch K] [--out DIR] [--robot URDF] [--payload-frame NAME]
+  summary     write summary.md from the CSV files only: [--out DIR]
   show NAME   print a built-in experiment as TOML
   inspect URDF  what the loader makes of a robot file: joints, masses, consistency
               margins, centre-of-mass offsets, warnings
@@ -19,7 +23,8 @@ Commands:
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
 friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
 
-Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild
+Outputs go to target/nac/ (target/nac-quick/ with --quick); with --robot R other
+than the WAM, to target/nac/<R's file name>/ with the same layout. Heavy commands rebuild
 and run themselves in release mode.
 ";
 
@@ -72,7 +77,7 @@ fn main() -> ExitCode {
         }
         Some("plot") => report(xtask::plot::run_plot(&args[1..])),
         Some("inspect") => report(xtask::inspect::run_inspect(&args[1..])),
-        Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),
+        Some("sweep" | "merge" | "reproduce" | "show" | "summary") => report(xtask::study::run_study(&args)),
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");
             ExitCode::from(2)
