@@ -19,6 +19,8 @@
 //! | forward dynamics (CRBA + Cholesky) | [`forward_dynamics_crba`] | O(n^3) |
 //! | solve `M(q) x = y` | [`mass_matrix_solve`] | O(n^3) |
 //! | energy | [`kinetic_energy`], [`potential_energy`] | O(n) |
+//! | momentum regressors `Y_p Phi = M qd`, `Y_c Phi = -C^T qd + g` | [`MomentumRegressor`] | O(n^2) |
+//! | filtered regressor `W Phi = tau_f` (no `qdd`) | [`FilteredRegressor`] | O(n^2) |
 //!
 //! # Example
 //! ```
@@ -48,9 +50,11 @@ pub use algorithms::aba::{aba, forward_dynamics_crba};
 pub use algorithms::coriolis::coriolis_matrix;
 pub use algorithms::crba::crba;
 pub use algorithms::energy::{kinetic_energy, potential_energy};
+pub use algorithms::filtered::FilteredRegressor;
 pub use algorithms::friction::{SignFunction, friction_torques, joint_regressor};
 pub use algorithms::kinematics::{ReferenceFrame, forward_kinematics, frame_jacobian, frame_pose};
 pub use algorithms::mass_solve::mass_matrix_solve;
+pub use algorithms::momentum::MomentumRegressor;
 pub use algorithms::regressor::{regressor, slotine_li_regressor};
 pub use algorithms::rnea::{gravity_torques, nonlinear_effects, rnea};
 pub use algorithms::slotine_li::{slotine_li, slotine_li_with_adjoint};
