@@ -78,3 +78,17 @@ fn trial_20s_natural(bencher: divan::Bencher<'_, '_>, integrator: &str) {
         simulate(&mut plant, &mut c, &Reference::uniform(7, 0.8, 5.0, 4), &cfg).unwrap().metrics.rms_deg
     });
 }
+
+/// One composite tick (`b + kappa W^T e`, filtered regressor of bandwidth
+/// 20 rad/s) per law.
+#[divan::bench(args = ["euclidean", "natural", "natural-retraction"])]
+fn composite_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
+    let mut c = controller(AdaptationLaw::from_name(name).unwrap()).with_composite(0.05, 20.0).unwrap();
+    let reference = Reference::uniform(7, 0.8, 5.0, 4);
+    let mut desired = Desired::zeros(7);
+    reference.eval(1.234, &mut desired);
+    let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
+    let qdd = vec![0.0; 7];
+    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+}

@@ -20,6 +20,7 @@
 
 use crate::ControlError;
 use crate::adaptation::Adaptation;
+use crate::composite::Composite;
 use crate::lyapunov::solve_lyapunov;
 use crate::trajectory::Desired;
 use nac_multibody::{Data, DynamicsError, Model, SignFunction, mass_matrix_solve, rnea, slotine_li_with_adjoint};
@@ -147,6 +148,8 @@ pub struct AdaptiveController {
     /// Whether the tick needs `s(qd)` (friction compensated or joints adapted).
     needs_signs: bool,
     sign: SignFunction,
+    /// The prediction term of a composite law (`None`: the direct law).
+    composite: Option<Composite>,
 }
 
 fn positive(what: &'static str, x: f64) -> Result<f64, ControlError> {
@@ -227,7 +230,25 @@ impl AdaptiveController {
             compensate_friction,
             needs_signs,
             sign: Self::DEFAULT_FRICTION_SIGN,
+            composite: None,
         })
+    }
+
+    /// Makes the law composite (module `composite`): `b + kappa W^T e`, with
+    /// the filtered regressor of bandwidth `bandwidth` (rad/s) sampled at the
+    /// control period. Uses the current friction sign for the Coulomb column.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] or [`ControlError::Dynamics`] for bad
+    /// settings.
+    pub fn with_composite(mut self, kappa: f64, bandwidth: f64) -> Result<Self, ControlError> {
+        self.composite = Some(Composite::new(&self.estimate, kappa, bandwidth, self.dt, self.sign)?);
+        Ok(self)
+    }
+
+    /// The prediction term, if the law is composite.
+    pub fn composite(&self) -> Option<&Composite> {
+        self.composite.as_ref()
     }
 
     /// The sign function of friction compensation and of the Coulomb
@@ -299,7 +320,13 @@ impl AdaptiveController {
     /// error for wrong input lengths.
     pub fn tick(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<&[f64], ControlError> {
         self.compute(q, qd, qdd, desired)?;
+        if let Some(c) = &mut self.composite {
+            c.add_to_signal(&self.estimate, &mut self.data, q, qd, &mut self.b)?;
+        }
         self.adaptation.update(&self.b, self.dt, &mut self.estimate)?;
+        if let Some(c) = &mut self.composite {
+            c.hold(&self.u);
+        }
         Ok(&self.u)
     }
 

@@ -7,6 +7,9 @@
 //! - [`AdaptationLaw`]: No-adaptation, Euclidean, Const. pullback and the
 //!   natural law (eq. 27) with three discrete steps, each with one gain
 //!   `1/gamma`, for any subset of links ([`Adaptation`]).
+//! - Composite adaptation ([`AdaptiveController::with_composite`],
+//!   [`Composite`]): every law driven by `b + kappa W^T e`, with the
+//!   prediction error `e` of the filtered regressor (no `qdd` needed).
 //! - [`AdaptiveController`]: one allocation-free control-and-adaptation tick.
 //! - [`Plant`] and [`simulate`]: the true model under forward dynamics at the
 //!   plant rate, the controller at the control rate with zero-order hold, the
@@ -29,6 +32,7 @@
 
 mod adaptation;
 mod batch;
+mod composite;
 mod controller;
 mod error;
 mod least_squares;
@@ -42,6 +46,7 @@ mod trajectory;
 
 pub use adaptation::{Adaptation, AdaptationLaw, JointParamSelection};
 pub use batch::{BatchPlant, simulate_batch};
+pub use composite::{Composite, composite_law_from_name};
 pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
 pub use error::ControlError;
 pub use least_squares::{LeastSquaresFit, fit_least_squares};

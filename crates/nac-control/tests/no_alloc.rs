@@ -201,3 +201,50 @@ fn batched_plant_steps_and_the_batched_aba_do_not_allocate() {
         assert_eq!(n, 0, "{}: {n} allocations in 100 batched steps", integrator.name());
     }
 }
+
+#[test]
+fn composite_ticks_and_the_filtered_regressor_do_not_allocate() {
+    let truth = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap();
+    let mut est = truth.clone();
+    let p: Vec<f64> = truth.params().iter().map(|x| x * 1.1).collect();
+    est.set_params(&p).unwrap();
+    let links: Vec<usize> = (0..7).collect();
+    let reference = Reference::uniform(7, 0.8, 5.0, 1);
+    let mut d = Desired::zeros(7);
+    reference.eval(0.7, &mut d);
+    let q: Vec<f64> = d.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = d.qd.iter().map(|x| x - 0.01).collect();
+    let qdd = vec![0.0; 7];
+    for law in [
+        AdaptationLaw::Euclidean,
+        AdaptationLaw::ConstPullback,
+        AdaptationLaw::Natural(NaturalStep::Euler),
+        AdaptationLaw::Natural(NaturalStep::ExactInverse),
+        AdaptationLaw::Natural(NaturalStep::Retraction),
+    ] {
+        let a = Adaptation::new(law, law.paper_inv_gamma(), &est, &links).unwrap();
+        let mut c = AdaptiveController::new(ControlLaw::paper(), a, est.clone(), 1e-3)
+            .unwrap()
+            .with_composite(1e-3, 20.0)
+            .unwrap();
+        c.tick(&q, &qd, &qdd, &d).unwrap();
+        let n = allocations_during(|| {
+            for _ in 0..100 {
+                c.tick(&q, &qd, &qdd, &d).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "composite {}: {n} allocations in 100 ticks", law.name());
+    }
+    let mut data = nac_multibody::Data::new(&truth);
+    let mut f = nac_multibody::FilteredRegressor::new(&truth, 20.0, 1e-3, None).unwrap();
+    let mut e = vec![0.0; 7];
+    let phi = truth.params();
+    f.update(&truth, &mut data, &q, &qd, &qdd).unwrap();
+    let n = allocations_during(|| {
+        for _ in 0..100 {
+            f.update(&truth, &mut data, &q, &qd, &qdd).unwrap();
+            f.prediction_error(&phi, &mut e).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "filtered regressor: {n} allocations in 100 updates");
+}
