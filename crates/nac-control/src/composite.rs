@@ -45,13 +45,20 @@ pub struct Composite {
 impl Composite {
     /// The prediction term with gain `kappa` and a filter of bandwidth
     /// `bandwidth` (rad/s) sampled every `dt` seconds, on `model`'s
-    /// structure, with the joint-level columns (`sign` for the Coulomb
-    /// term).
+    /// structure, with the joint-level columns when `joints` gives the sign
+    /// function of the Coulomb term (needed when the estimate has armature
+    /// or friction, or adapts them).
     ///
     /// # Errors
     /// [`ControlError::InvalidSetting`] for a negative or non-finite `kappa`,
     /// [`ControlError::Dynamics`] for a bad bandwidth or period.
-    pub fn new(model: &Model, kappa: f64, bandwidth: f64, dt: f64, sign: SignFunction) -> Result<Self, ControlError> {
+    pub fn new(
+        model: &Model,
+        kappa: f64,
+        bandwidth: f64,
+        dt: f64,
+        joints: Option<SignFunction>,
+    ) -> Result<Self, ControlError> {
         if !(kappa.is_finite() && kappa >= 0.0) {
             return Err(ControlError::InvalidSetting {
                 what: "composite gain kappa",
@@ -59,7 +66,7 @@ impl Composite {
                 why: "must be finite and non-negative",
             });
         }
-        let filter = FilteredRegressor::new(model, bandwidth, dt, Some(sign))?;
+        let filter = FilteredRegressor::new(model, bandwidth, dt, joints)?;
         let n = model.nv();
         Ok(Self { kappa, phi: vec![0.0; filter.cols()], filter, e: vec![0.0; n], held: vec![0.0; n] })
     }
@@ -96,8 +103,10 @@ impl Composite {
         self.filter.update(estimate, data, q, qd, &self.held)?;
         let n = estimate.nv();
         estimate.params_into(&mut self.phi[..10 * n]);
-        for j in 0..n {
-            self.phi[10 * n + 3 * j..10 * n + 3 * j + 3].copy_from_slice(&estimate.joint_params(j).to_array());
+        if self.filter.cols() > 10 * n {
+            for j in 0..n {
+                self.phi[10 * n + 3 * j..10 * n + 3 * j + 3].copy_from_slice(&estimate.joint_params(j).to_array());
+            }
         }
         self.filter.prediction_error(&self.phi, &mut self.e)?;
         if self.kappa == 0.0 {

@@ -236,13 +236,17 @@ impl AdaptiveController {
 
     /// Makes the law composite (module `composite`): `b + kappa W^T e`, with
     /// the filtered regressor of bandwidth `bandwidth` (rad/s) sampled at the
-    /// control period. Uses the current friction sign for the Coulomb column.
+    /// control period. The joint-level columns are kept when the estimate
+    /// has armature or friction or adapts joint parameters, with the current
+    /// friction sign for the Coulomb column.
     ///
     /// # Errors
     /// [`ControlError::InvalidSetting`] or [`ControlError::Dynamics`] for bad
     /// settings.
     pub fn with_composite(mut self, kappa: f64, bandwidth: f64) -> Result<Self, ControlError> {
-        self.composite = Some(Composite::new(&self.estimate, kappa, bandwidth, self.dt, self.sign)?);
+        let joints = (self.adaptation.adapts_joints() || self.estimate.has_armature() || self.estimate.has_friction())
+            .then_some(self.sign);
+        self.composite = Some(Composite::new(&self.estimate, kappa, bandwidth, self.dt, joints)?);
         Ok(self)
     }
 

@@ -149,9 +149,12 @@ impl FilteredRegressor {
         let inv_h = 1.0 / self.dt;
         let (p1, c1) = (self.current.momentum().as_slice(), self.current.rest().as_slice());
         let (p0, c0) = (self.previous.momentum().as_slice(), self.previous.rest().as_slice());
-        for (idx, w) in self.w.as_mut_slice().iter_mut().enumerate() {
+        let w = self.w.as_mut_slice();
+        let len = w.len();
+        let (p1, c1, p0, c0) = (&p1[..len], &c1[..len], &p0[..len], &c0[..len]);
+        for idx in 0..len {
             let u = (p1[idx] - p0[idx]) * inv_h + 0.5 * (c0[idx] + c1[idx]);
-            *w = b * *w + g * u;
+            w[idx] = b * w[idx] + g * u;
         }
         for (f, t) in self.tau_f.iter_mut().zip(tau_held) {
             *f = b * *f + g * t;
