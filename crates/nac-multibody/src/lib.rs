@@ -45,6 +45,7 @@ mod error;
 mod joint;
 mod model;
 mod urdf;
+mod urdf_writer;
 
 pub use algorithms::aba::{aba, forward_dynamics_crba};
 pub use algorithms::coriolis::coriolis_matrix;
