@@ -13,6 +13,10 @@ Commands:
   plot        render the figures from the sweeps' CSV files: [--out DIR]
   reproduce   sweep all experiments, plot, and write summary.md: [--quick] [--threads N] [--batch K] [--out DIR]
   show NAME   print a built-in experiment as TOML
+  identify    identify inertial parameters from data: --robot URDF --data FILE.csv --out DIR
+              [--prior URDF] [--gamma G] [--ellipsoids]  (writes params.csv, identified.urdf, report.md)
+  record      simulate an exciting run and write its samples: --robot URDF --out FILE.csv
+              [--noise STD] [--seconds S] [--rate HZ] [--seed N] [--no-qdd]
 
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
 friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
@@ -69,6 +73,8 @@ fn main() -> ExitCode {
             release_reexec(&args)
         }
         Some("plot") => report(xtask::plot::run_plot(&args[1..])),
+        Some("identify") => report(xtask::identify::run_identify(&args[1..])),
+        Some("record") => report(xtask::identify::run_record(&args[1..])),
         Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),
         Some(other) => {
             eprintln!("error: unknown command `{other}`\n\n{HELP}");

@@ -22,7 +22,10 @@ fn noisy(truth: &Model, sigma: f64, seed: u64) -> Model {
 
 fn composite(law: AdaptationLaw, inv_gamma: f64, kappa: f64, estimate: Model) -> AdaptiveController {
     let adaptation = Adaptation::new(law, inv_gamma, &estimate, &all_links()).unwrap();
-    AdaptiveController::new(ControlLaw::paper(), adaptation, estimate, 1e-3).unwrap().with_composite(kappa, 20.0).unwrap()
+    AdaptiveController::new(ControlLaw::paper(), adaptation, estimate, 1e-3)
+        .unwrap()
+        .with_composite(kappa, 20.0)
+        .unwrap()
 }
 
 /// Runs 1 kHz control on an RK4 plant at 10 kHz for `ms` ticks, calling

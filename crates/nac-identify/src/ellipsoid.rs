@@ -22,7 +22,8 @@ impl BoundingEllipsoid {
     /// mass distribution inside the ellipsoid has `tr(Q P) >= 0`, the linear
     /// constraint the identification keeps by a log-barrier.
     pub fn q_matrix(&self) -> Mat4 {
-        let inv = Vec3::new(1.0 / self.semi_axes.x.powi(2), 1.0 / self.semi_axes.y.powi(2), 1.0 / self.semi_axes.z.powi(2));
+        let inv =
+            Vec3::new(1.0 / self.semi_axes.x.powi(2), 1.0 / self.semi_axes.y.powi(2), 1.0 / self.semi_axes.z.powi(2));
         let s = self.rotation * Mat3::from_diagonal(&inv) * self.rotation.transpose();
         let sc = s * self.center;
         let mut q = Mat4::zeros();

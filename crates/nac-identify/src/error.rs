@@ -24,7 +24,9 @@ pub enum IdentifyError {
         what: String,
     },
     /// Fewer equations than unknowns.
-    #[error("{rows} torque equations for {params} unknown parameters: the problem is underdetermined by the data alone")]
+    #[error(
+        "{rows} torque equations for {params} unknown parameters: the problem is underdetermined by the data alone"
+    )]
     TooFewSamples {
         /// Number of scalar equations.
         rows: usize,
@@ -32,7 +34,9 @@ pub enum IdentifyError {
         params: usize,
     },
     /// The prior of a link is not physically consistent.
-    #[error("the prior of link `{link}` is not physically consistent (smallest relative eigenvalue of P {relative:.3e})")]
+    #[error(
+        "the prior of link `{link}` is not physically consistent (smallest relative eigenvalue of P {relative:.3e})"
+    )]
     InconsistentPrior {
         /// The link.
         link: String,

@@ -60,7 +60,12 @@ pub struct NewtonResult {
 /// # Errors
 /// [`IdentifyError::InvalidSetting`] if `start` is not feasible,
 /// [`IdentifyError::SingularHessian`] if the Newton system cannot be factored.
-pub fn solve(objective: &Objective, start: &[Vec10], j0: f64, options: NewtonOptions) -> Result<NewtonResult, IdentifyError> {
+pub fn solve(
+    objective: &Objective,
+    start: &[Vec10],
+    j0: f64,
+    options: NewtonOptions,
+) -> Result<NewtonResult, IdentifyError> {
     let dim = objective.dim();
     let mut x: Vec<f64> = start.iter().flat_map(|p| p.iter().copied()).collect();
     if x.len() != dim || !objective.feasible(&x) {

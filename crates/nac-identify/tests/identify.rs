@@ -91,8 +91,7 @@ fn gradient_and_hessian_agree_with_finite_differences() {
     let truth = wam();
     let data = dataset(&exciting(0.3, 4));
     let prior = perturbed(&truth, 0.3, 5);
-    let ellipsoids: Vec<_> =
-        prior.iter().map(|p| BoundingEllipsoid::equivalent(p, 3.0).unwrap().q_matrix()).collect();
+    let ellipsoids: Vec<_> = prior.iter().map(|p| BoundingEllipsoid::equivalent(p, 3.0).unwrap().q_matrix()).collect();
     for barrier in [None, Some((&ellipsoids[..], 0.7))] {
         let obj = Objective::new(&data, &prior, 0.05, barrier).unwrap();
         // A feasible point away from the prior.
@@ -174,7 +173,10 @@ fn bounding_ellipsoids_are_respected() {
     let e1 = BoundingEllipsoid::equivalent(&solid, 1.0).unwrap();
     let mut axes: Vec<f64> = e1.semi_axes.iter().copied().collect();
     axes.sort_by(f64::total_cmp);
-    assert!((axes[0] - 0.1).abs() < 1e-12 && (axes[1] - 0.2).abs() < 1e-12 && (axes[2] - 0.3).abs() < 1e-12, "{axes:?}");
+    assert!(
+        (axes[0] - 0.1).abs() < 1e-12 && (axes[1] - 0.2).abs() < 1e-12 && (axes[2] - 0.3).abs() < 1e-12,
+        "{axes:?}"
+    );
     assert!((e1.margin(&solid) - 0.8).abs() < 1e-12, "{}", e1.margin(&solid));
     let opts = IdentifyOptions { gamma: 1e-3, ellipsoids: Some((ell.clone(), 1e-4)), ..Default::default() };
     let id = identify(&truth, &data, &prior, &opts).unwrap();
@@ -231,8 +233,14 @@ fn bad_samples_and_settings_are_refused_with_the_place_at_fault() {
     assert_eq!(err, IdentifyError::TooFewSamples { rows: 63, params: 70 });
     let mut s = good.clone();
     s.n = 6;
-    assert!(matches!(Dataset::new(&truth, &s, &ALL, TorqueForm::Acceleration, None, SIGN), Err(IdentifyError::Samples(_))));
-    assert!(matches!(Dataset::new(&truth, &good, &[0, 0], TorqueForm::Acceleration, None, SIGN), Err(IdentifyError::BadLink(_))));
+    assert!(matches!(
+        Dataset::new(&truth, &s, &ALL, TorqueForm::Acceleration, None, SIGN),
+        Err(IdentifyError::Samples(_))
+    ));
+    assert!(matches!(
+        Dataset::new(&truth, &good, &[0, 0], TorqueForm::Acceleration, None, SIGN),
+        Err(IdentifyError::BadLink(_))
+    ));
     let mut no_qdd = good.clone();
     no_qdd.qdd = None;
     assert!(Dataset::new(&truth, &no_qdd, &ALL, TorqueForm::Acceleration, None, SIGN).is_err());

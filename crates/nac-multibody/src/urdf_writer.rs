@@ -74,7 +74,12 @@ impl Model {
             None => self.base_name().to_string(),
         };
         for i in 0..self.nv() {
-            let _ = write!(s, "  <link name=\"{}\">\n{}  </link>\n", xml(self.body_name(i)), inertial(self, i, self.link_params(i))?);
+            let _ = write!(
+                s,
+                "  <link name=\"{}\">\n{}  </link>\n",
+                xml(self.body_name(i)),
+                inertial(self, i, self.link_params(i))?
+            );
             let j = self.joint(i);
             let l = &j.limits;
             let kind = match j.kind {
@@ -84,7 +89,12 @@ impl Model {
             };
             let a = j.axis();
             let _ = writeln!(s, "  <joint name=\"{}\" type=\"{kind}\">", xml(&j.name));
-            let _ = writeln!(s, "    <parent link=\"{}\"/>\n    <child link=\"{}\"/>", xml(&parent_name(self.parent(i))), xml(self.body_name(i)));
+            let _ = writeln!(
+                s,
+                "    <parent link=\"{}\"/>\n    <child link=\"{}\"/>",
+                xml(&parent_name(self.parent(i))),
+                xml(self.body_name(i))
+            );
             let _ = writeln!(s, "    {}\n    <axis xyz=\"{:e} {:e} {:e}\"/>", origin(&j.placement), a.x, a.y, a.z);
             let fin = |x: f64| if x.is_finite() { x } else { 0.0 };
             let (lo, hi) = if kind == "continuous" { (0.0, 0.0) } else { (fin(l.lower), fin(l.upper)) };
@@ -103,7 +113,12 @@ impl Model {
         for f in self.frames() {
             let _ = writeln!(s, "  <link name=\"{}\"/>", xml(&f.name));
             let _ = writeln!(s, "  <joint name=\"{}_fixed\" type=\"fixed\">", xml(&f.name));
-            let _ = writeln!(s, "    <parent link=\"{}\"/>\n    <child link=\"{}\"/>", xml(&parent_name(f.body)), xml(&f.name));
+            let _ = writeln!(
+                s,
+                "    <parent link=\"{}\"/>\n    <child link=\"{}\"/>",
+                xml(&parent_name(f.body)),
+                xml(&f.name)
+            );
             let _ = writeln!(s, "    {}\n  </joint>", origin(&f.placement));
         }
         s.push_str("</robot>\n");

@@ -74,10 +74,12 @@ pub(crate) fn perturbed(truth: &Model, spread: f64, seed: u64) -> Vec<Vec10> {
     let mut r = rng(seed);
     let u = rand_distr::Uniform::new(-spread, spread).unwrap();
     (0..truth.nv())
-        .map(|i| loop {
-            let phi = truth.link_params(i).map(|x| x * (1.0 + u.sample(&mut r)));
-            if nac_spd::is_consistent(&phi) {
-                break phi;
+        .map(|i| {
+            loop {
+                let phi = truth.link_params(i).map(|x| x * (1.0 + u.sample(&mut r)));
+                if nac_spd::is_consistent(&phi) {
+                    break phi;
+                }
             }
         })
         .collect()
