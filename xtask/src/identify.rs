@@ -195,7 +195,7 @@ pub fn run_identify(args: &[String]) -> Result<(), String> {
         }
         let _ = writeln!(r, "{row}");
     }
-    let inconsistent = ls.margins.iter().filter(|&&m| !(m > 0.0)).count();
+    let inconsistent = ls.margins.iter().filter(|&&m| m.is_nan() || m <= 0.0).count();
     let _ = writeln!(
         r,
         "\nLeast squares leaves {inconsistent} of {n} links inconsistent; the geometric estimate none (by construction)."

@@ -55,7 +55,7 @@ impl BoundingEllipsoid {
         let cov = (p.fixed_view::<3, 3>(0, 0) - c * c.transpose() * m) / m;
         let eig = nalgebra::SymmetricEigen::new(cov.into_owned());
         let axes = eig.eigenvalues;
-        if axes.iter().any(|&l| !(l > 0.0)) {
+        if axes.iter().any(|&l| l.is_nan() || l <= 0.0) {
             return None;
         }
         let semi_axes = Vec3::new(axes[0], axes[1], axes[2]).map(|l| scale * (5.0 * l).sqrt());

@@ -3,9 +3,7 @@
 //! Programming Approach", IEEE T-RO 2020): least squares on the torque
 //! equations, regularised by the log-det divergence to a prior,
 //!
-//! $$ \min_{P_i \succ 0}\ \frac{1}{2N}\|Y\Phi(P) - \tau\|^2_{\Sigma}
-//!    + \gamma \sum_i D(P_i \,\|\, P_{0,i})
-//!    \ \big(-\ \mu \sum_i \log \operatorname{tr}(Q_i P_i)\big), $$
+//! $$ \min_{P_i \succ 0}\ \frac{1}{2N}\|Y\Phi(P) - \tau\|^2_{\Sigma} + \gamma \sum_i D(P_i \,\|\, P_{0,i}) \ \big(-\ \mu \sum_i \log \operatorname{tr}(Q_i P_i)\big), $$
 //!
 //! a convex problem solved by damped Newton in the positive-definite cone.
 //! The data term fixes the identifiable combinations of the parameters, the
@@ -99,7 +97,7 @@ pub fn identify(
     let name = |k: usize| model.body_name(links[k]).to_string();
     for (k, phi) in prior.iter().enumerate().take(links.len()) {
         let c = consistency(phi).relative();
-        if !(c > 0.0) || nac_spd::Cholesky4::new(&nac_spd::pseudo_inertia(phi)).is_none() {
+        if c.is_nan() || c <= 0.0 || nac_spd::Cholesky4::new(&nac_spd::pseudo_inertia(phi)).is_none() {
             return Err(IdentifyError::InconsistentPrior { link: name(k), relative: c });
         }
     }
@@ -108,7 +106,7 @@ pub fn identify(
     if let Some((e, _)) = &options.ellipsoids {
         for (k, (ell, phi)) in e.iter().zip(prior).enumerate() {
             let m = ell.margin(phi);
-            if !(m > 0.0) {
+            if m.is_nan() || m <= 0.0 {
                 return Err(IdentifyError::PriorOutsideEllipsoid { link: name(k), value: m });
             }
         }
