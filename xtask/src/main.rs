@@ -17,12 +17,10 @@ Commands:
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
 friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
 
-Outputs go to target/nac/ (target/nac-quick/ with --quick). Heavy commands rebuild
-and run themselves in release mode.
+Outputs go to target/nac/ (target/nac-quick/ with --quick). `cargo xtask` runs in
+the dev profile, which the workspace optimises like release (Cargo.toml), so it
+shares its build with `cargo test --workspace`.
 ";
-
-/// Set in the environment of the release build this binary re-runs itself as.
-const RELEASE_MARK: &str = "NAC_XTASK_RELEASE";
 
 fn report(result: Result<(), String>) -> ExitCode {
     match result {
@@ -35,38 +33,12 @@ fn report(result: Result<(), String>) -> ExitCode {
     }
 }
 
-/// `cargo xtask` builds in the dev profile; simulations want release. Run the
-/// same command through `cargo run --release` instead.
-fn release_reexec(args: &[String]) -> ExitCode {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = std::process::Command::new(cargo)
-        .current_dir(xtask::study::workspace_root())
-        .args(["run", "--quiet", "--release", "--package", "xtask", "--"])
-        .args(args)
-        .env(RELEASE_MARK, "1")
-        .status();
-    match status {
-        Ok(s) if s.success() => ExitCode::SUCCESS,
-        Ok(s) => ExitCode::from(s.code().unwrap_or(1).clamp(1, 255) as u8),
-        Err(e) => {
-            eprintln!("error: cannot run cargo for the release build: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         None | Some("help" | "--help" | "-h") => {
             print!("{HELP}");
             ExitCode::SUCCESS
-        }
-        Some(cmd @ ("sweep" | "merge" | "reproduce" | "plot"))
-            if cfg!(debug_assertions) && std::env::var_os(RELEASE_MARK).is_none() =>
-        {
-            let _ = cmd;
-            release_reexec(&args)
         }
         Some("plot") => report(xtask::plot::run_plot(&args[1..])),
         Some("sweep" | "merge" | "reproduce" | "show") => report(xtask::study::run_study(&args)),

@@ -37,7 +37,7 @@
 
 use crate::ControlError;
 use nac_multibody::{JointParams, Model};
-use nac_spd::update::NaturalStep;
+use nac_spd::update::{NaturalStep, euler_step};
 use nac_spd::{
     Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia, scalar,
 };
@@ -465,6 +465,13 @@ impl Adaptation {
                     let step = inertial_params(&(s.p * adjoint(&bi) * s.p));
                     s.phi -= step * h;
                     s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
+                }
+                AdaptationLaw::Natural(NaturalStep::Euler) => {
+                    // The paper's step, P - h P B P (four-wide under AVX; same
+                    // bits on every instruction set), with no `Result` to carry.
+                    s.p = euler_step(&s.p, &adjoint(&bi), h);
+                    s.consistent = Cholesky4::is_positive_definite(&s.p);
+                    s.phi = inertial_params(&s.p);
                 }
                 AdaptationLaw::Natural(kind) => {
                     let bm = adjoint(&bi);

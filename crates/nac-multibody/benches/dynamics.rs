@@ -28,6 +28,21 @@ fn rnea(bencher: divan::Bencher<'_, '_>) {
 }
 
 #[divan::bench]
+fn gravity(bencher: divan::Bencher<'_, '_>) {
+    let (model, mut data) = wam();
+    let q = state(7, 1.0);
+    bencher.bench_local(|| nac_multibody::gravity_torques(&model, &mut data, black_box(&q)).unwrap()[0]);
+}
+
+/// The generalised gravity the way it was computed before issue 10, for comparison.
+#[divan::bench]
+fn gravity_by_rnea(bencher: divan::Bencher<'_, '_>) {
+    let (model, mut data) = wam();
+    let (q, zero) = (state(7, 1.0), vec![0.0; 7]);
+    bencher.bench_local(|| nac_multibody::rnea(&model, &mut data, black_box(&q), &zero, &zero).unwrap()[0]);
+}
+
+#[divan::bench]
 fn slotine_li(bencher: divan::Bencher<'_, '_>) {
     let (model, mut data) = wam();
     let (q, qd, v, a) = (state(7, 1.0), state(7, 2.0), state(7, 3.0), state(7, 4.0));

@@ -2,7 +2,7 @@
 
 use crate::Model;
 use faer::dyn_stack::{MemBuffer, StackReq};
-use nac_spatial::{ArticulatedInertia, CoriolisFactor, Force, Inertia, Motion, Se3};
+use nac_spatial::{ArticulatedInertia, CoriolisFactor, Force, Inertia, Motion, Se3, Vec3};
 use nalgebra::{DMatrix, Matrix6xX};
 
 /// All scratch buffers and outputs of the algorithms for one [`Model`]
@@ -43,6 +43,9 @@ pub struct Data {
     pub(crate) s_world: Vec<Motion>,
     pub(crate) sdot_world: Vec<Motion>,
     pub(crate) mass: DMatrix<f64>,
+    // Subtree masses and first moments in base coordinates (gravity).
+    pub(crate) sub_mass: Vec<f64>,
+    pub(crate) sub_moment: Vec<Vec3>,
     pub(crate) coriolis: DMatrix<f64>,
     pub(crate) regressor: DMatrix<f64>,
     pub(crate) joint_regressor: DMatrix<f64>,
@@ -94,6 +97,8 @@ impl Data {
             s_world: vec![Motion::zero(); n],
             sdot_world: vec![Motion::zero(); n],
             mass: DMatrix::zeros(n, n),
+            sub_mass: vec![0.0; n],
+            sub_moment: vec![Vec3::zeros(); n],
             coriolis: DMatrix::zeros(n, n),
             regressor: DMatrix::zeros(n, 10 * n),
             joint_regressor: DMatrix::zeros(n, 3 * n),

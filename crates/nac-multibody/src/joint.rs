@@ -174,6 +174,24 @@ impl Joint {
         }
     }
 
+    /// The joint's axis in the coordinates of a frame in which the joint's
+    /// child frame has pose `x`: `R a` (for an axis-aligned joint, a column
+    /// of `R` times the sign of the axis).
+    #[inline]
+    pub(crate) fn direction_in(&self, x: &Se3) -> Vec3 {
+        match self.alignment {
+            Alignment::General => x.rot * self.axis,
+            aligned => {
+                let k = match aligned {
+                    Alignment::X => 0,
+                    Alignment::Y => 1,
+                    _ => 2,
+                };
+                x.rot.column(k) * self.axis[k]
+            }
+        }
+    }
+
     /// The motion subspace carried to another frame, `x.act_motion(S)`, for
     /// `x` the pose of the joint frame in that frame. For a revolute joint
     /// about a coordinate axis `R axis` is a signed column of `R`, so this

@@ -9,7 +9,8 @@
 //! | algorithm | function | cost |
 //! |---|---|---|
 //! | forward kinematics | [`forward_kinematics`], [`frame_pose`], [`frame_jacobian`] | O(n) |
-//! | inverse dynamics (RNEA) | [`rnea`], [`gravity_torques`], [`nonlinear_effects`] | O(n) |
+//! | inverse dynamics (RNEA) | [`rnea`], [`nonlinear_effects`] | O(n) |
+//! | generalised gravity `g(q)` (subtree weights) | [`gravity_torques`] | O(n) |
 //! | Slotine-Li inverse dynamics `M a + C v + g` | [`slotine_li`] | O(n) |
 //! | ... with the adaptation signal `b = Y^T r` | [`slotine_li_with_adjoint`] | O(n) |
 //! | Slotine-Li regressor `Y(q, qd, a, v)` | [`slotine_li_regressor`], [`regressor`] | O(n^2) |
@@ -49,10 +50,11 @@ pub use algorithms::coriolis::coriolis_matrix;
 pub use algorithms::crba::crba;
 pub use algorithms::energy::{kinetic_energy, potential_energy};
 pub use algorithms::friction::{SignFunction, friction_torques, joint_regressor};
+pub use algorithms::gravity::gravity_torques;
 pub use algorithms::kinematics::{ReferenceFrame, forward_kinematics, frame_jacobian, frame_pose};
 pub use algorithms::mass_solve::mass_matrix_solve;
 pub use algorithms::regressor::{regressor, slotine_li_regressor};
-pub use algorithms::rnea::{gravity_torques, nonlinear_effects, rnea};
+pub use algorithms::rnea::{nonlinear_effects, rnea};
 pub use algorithms::slotine_li::{slotine_li, slotine_li_with_adjoint};
 pub use data::Data;
 pub use error::{DynamicsError, ModelError};

@@ -102,6 +102,28 @@ fn joint_regressor_and_friction_follow_their_formulas() {
 }
 
 #[test]
+fn gravity_from_subtree_weights_is_rnea_at_rest() {
+    // g(q) = RNEA(q, 0, 0) (whatever the armature and friction, which act
+    // only with motion), also with gravity along a random direction.
+    let mut r = rng(0x6A);
+    check(|name, model, data, [q, _, _, _]| {
+        let n = model.nv();
+        let zero = vec![0.0; n];
+        let mut tilted = model.clone();
+        tilted.set_gravity(vec3(&mut r, 12.0));
+        for m in [model, &tilted] {
+            let want = rnea(m, data, q, &zero, &zero).unwrap().to_vec();
+            let got = gravity_torques(m, data, q).unwrap().to_vec();
+            assert!(max_diff(&got, &want) < 1e-12 * (1.0 + max_abs(&want)), "{name}: {got:?} vs {want:?}");
+        }
+        // And it is linear in gravity: zero gravity, zero torque.
+        let mut free = model.clone();
+        free.set_gravity(nac_spatial::Vec3::zeros());
+        assert!(gravity_torques(&free, data, q).unwrap().iter().all(|&t| t == 0.0), "{name}");
+    });
+}
+
+#[test]
 fn armature_adds_a_diagonal_to_the_mass_matrix_and_nothing_else() {
     // M(q; Ia) = M(q; 0) + diag(Ia), RNEA(q, qd, qdd; Ia) = RNEA(...; 0) + Ia qdd,
     // and the Coriolis matrix does not change.

@@ -17,6 +17,21 @@ impl Cholesky4 {
     /// pivot is not positive (or not finite): `a` is not positive-definite.
     #[inline]
     pub fn new(a: &Mat4) -> Option<Self> {
+        Self::factor(a).map(|l| Self { l })
+    }
+
+    /// Whether `a` is positive-definite: exactly whether [`Cholesky4::new`]
+    /// succeeds (the same arithmetic), without keeping the factor. This is
+    /// the per-tick consistency test of the adaptation laws; always inlined,
+    /// so that the factor can stay in registers.
+    #[inline(always)]
+    pub fn is_positive_definite(a: &Mat4) -> bool {
+        Self::factor(a).is_some()
+    }
+
+    /// The factor `L` of [`Cholesky4::new`].
+    #[inline(always)]
+    fn factor(a: &Mat4) -> Option<Mat4> {
         let mut l = Mat4::zeros();
         for j in 0..4 {
             let mut d = a[(j, j)];
@@ -38,7 +53,7 @@ impl Cholesky4 {
                 l[(i, j)] = s * inv;
             }
         }
-        Some(Self { l })
+        Some(l)
     }
 
     /// Factors `a`, or explains why it cannot: [`SpdError::NotPositiveDefinite`]

@@ -66,12 +66,136 @@ pub fn symmetrize(m: &Mat4) -> Mat4 {
     (m + m.transpose()) * 0.5
 }
 
-/// The explicit Euler step `P - h P B P` (paper sec. V). It can leave the
+/// The explicit Euler step `P - h P B P` (paper sec. V), symmetrised:
+/// `sym(P - ((P B) P) h)` with `sym(M) = (M + M^T) / 2`. It can leave the
 /// positive-definite cone: with `P = L L^T` it equals `L (1 - h S) L^T`,
 /// `S = L^T B L`, which is indefinite once `h lambda_max(S) > 1`.
+///
+/// # Floating point
+/// The result is bit-for-bit that of the nalgebra expression
+/// `symmetrize(&(p - p * b * p * h))`: each product is formed column by
+/// column as `c_j = ((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j` (`a_k` the
+/// columns of the left factor), nalgebra's order for fixed-size products,
+/// and the other steps are entrywise. Written on plain column arrays, the
+/// column operations are four-wide vector operations wherever the caller
+/// runs with AVX (see `nac-control`'s adaptation, which dispatches with
+/// pulp); Rust never fuses a multiply and an add, so the instruction set
+/// does not change the result. The diagonal of the symmetrised matrix is
+/// computed like every other entry, `(m_ii + m_ii) / 2`, so that overflow
+/// behaves as before too.
 #[inline]
 pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
-    symmetrize(&(p - p * b * p * h))
+    let out = pulp::Arch::new().dispatch(EulerStep { p: &p.data.0, b: &b.data.0, h });
+    Mat4::from_data(nalgebra::ArrayStorage(out))
+}
+
+/// A 4x4 matrix as its columns.
+type Columns = [[f64; 4]; 4];
+
+/// [`euler_step`] on column arrays, for pulp's dispatch.
+struct EulerStep<'a> {
+    p: &'a Columns,
+    b: &'a Columns,
+    h: f64,
+}
+
+impl pulp::WithSimd for EulerStep<'_> {
+    type Output = Columns;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Columns {
+        let (p, h) = (self.p, self.h);
+        if S::F64_LANES != 4 {
+            return euler_step_scalar(p, self.b, h);
+        }
+        // One register per column. (No closures here: they would not
+        // inherit the dispatched target features.)
+        let pb = product4(simd, p, self.b);
+        let q = product4(simd, &pb, p);
+        let hs = simd.splat_f64s(h);
+        let mut m = [[0.0; 4]; 4];
+        for j in 0..4 {
+            let mj = simd.sub_f64s(column4(simd, p, j), simd.mul_f64s(column4(simd, &q, j), hs));
+            S::as_mut_simd_f64s(&mut m[j]).0[0] = mj;
+        }
+        let mt: Columns = [
+            [m[0][0], m[1][0], m[2][0], m[3][0]],
+            [m[0][1], m[1][1], m[2][1], m[3][1]],
+            [m[0][2], m[1][2], m[2][2], m[3][2]],
+            [m[0][3], m[1][3], m[2][3], m[3][3]],
+        ];
+        let half = simd.splat_f64s(0.5);
+        let mut out = [[0.0; 4]; 4];
+        for j in 0..4 {
+            let oj = simd.mul_f64s(simd.add_f64s(column4(simd, &m, j), column4(simd, &mt, j)), half);
+            S::as_mut_simd_f64s(&mut out[j]).0[0] = oj;
+        }
+        out
+    }
+}
+
+/// Column `j` of `m` as one register (`S` has four lanes).
+#[inline(always)]
+fn column4<S: pulp::Simd>(_simd: S, m: &Columns, j: usize) -> S::f64s {
+    S::as_simd_f64s(&m[j]).0[0]
+}
+
+/// `a b` with one register per column (`S` has four lanes), in nalgebra's
+/// order: column `j` is `((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j`.
+#[inline(always)]
+fn product4<S: pulp::Simd>(simd: S, a: &Columns, b: &Columns) -> Columns {
+    let (a0, a1, a2, a3) = (column4(simd, a, 0), column4(simd, a, 1), column4(simd, a, 2), column4(simd, a, 3));
+    let mut out = [[0.0; 4]; 4];
+    for j in 0..4 {
+        let bj = &b[j];
+        let c = simd.mul_f64s(a0, simd.splat_f64s(bj[0]));
+        let c = simd.add_f64s(simd.mul_f64s(a1, simd.splat_f64s(bj[1])), c);
+        let c = simd.add_f64s(simd.mul_f64s(a2, simd.splat_f64s(bj[2])), c);
+        let c = simd.add_f64s(simd.mul_f64s(a3, simd.splat_f64s(bj[3])), c);
+        S::as_mut_simd_f64s(&mut out[j]).0[0] = c;
+    }
+    out
+}
+
+/// [`euler_step`] one number at a time (CPUs without four-wide vectors).
+#[inline(always)]
+fn euler_step_scalar(p: &Columns, b: &Columns, h: f64) -> Columns {
+    let pb = mul_columns(p, b);
+    let q = mul_columns(&pb, p);
+    let mut m = [[0.0; 4]; 4];
+    for j in 0..4 {
+        for r in 0..4 {
+            m[j][r] = p[j][r] - q[j][r] * h;
+        }
+    }
+    let mut out = [[0.0; 4]; 4];
+    for j in 0..4 {
+        for r in 0..4 {
+            out[j][r] = (m[j][r] + m[r][j]) * 0.5;
+        }
+    }
+    out
+}
+
+/// The product of two 4x4 matrices given as column arrays, in nalgebra's
+/// order: column `j` is `((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j`.
+#[inline(always)]
+fn mul_columns(a: &Columns, b: &Columns) -> Columns {
+    let mut out = [[0.0; 4]; 4];
+    for j in 0..4 {
+        let bj = &b[j];
+        let mut c = [0.0; 4];
+        for r in 0..4 {
+            c[r] = a[0][r] * bj[0];
+        }
+        for k in 1..4 {
+            for r in 0..4 {
+                c[r] = a[k][r] * bj[k] + c[r];
+            }
+        }
+        out[j] = c;
+    }
+    out
 }
 
 /// The exact step for `B` held constant: `(P^-1 + h B)^-1`, computed as
@@ -116,8 +240,62 @@ mod tests {
     use crate::{Consistency, exp_map, natural_gradient};
     use proptest::prelude::*;
 
+    /// The Euler step as it was first written, kept as the oracle of the
+    /// column-wise [`euler_step`]: they must agree bit for bit.
+    fn euler_step_oracle(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
+        symmetrize(&(p - p * b * p * h))
+    }
+
+    fn assert_same_bits(got: &Mat4, want: &Mat4) {
+        for (g, w) in got.iter().zip(want.iter()) {
+            assert!(g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()), "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn euler_step_is_bit_identical_to_the_nalgebra_expression_on_extreme_values() {
+        // Overflow, underflow, signed zeros, infinities and NaN on top of the
+        // random cases below.
+        let special = [0.0, -0.0, 1e-310, -3e-308, 1e300, -1e300, f64::MAX, f64::INFINITY, f64::NAN, 1.5, -2.25];
+        let mut k = 0usize;
+        for h in [1e-3, 1.0, 1e300, -0.0] {
+            for _ in 0..200 {
+                let mut entry = || {
+                    k = k.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    special[(k >> 33) as usize % special.len()]
+                };
+                let mut p = Mat4::zeros();
+                let mut b = Mat4::zeros();
+                for i in 0..4 {
+                    for j in i..4 {
+                        let (x, y) = (entry(), entry());
+                        p[(i, j)] = x;
+                        p[(j, i)] = x;
+                        b[(i, j)] = y;
+                        b[(j, i)] = y;
+                    }
+                }
+                let want = euler_step_oracle(&p, &b, h);
+                assert_same_bits(&euler_step(&p, &b, h), &want);
+                let scalar = euler_step_scalar(&p.data.0, &b.data.0, h);
+                assert_same_bits(&Mat4::from_data(nalgebra::ArrayStorage(scalar)), &want);
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 256, rng_seed: proptest::test_runner::RngSeed::Fixed(51), ..ProptestConfig::default() })]
+
+        #[test]
+        fn euler_step_is_bit_identical_to_the_nalgebra_expression(p in spd4(), b in sym4(), h in -1.0..1.0f64, scale in -30..30i32) {
+            let b = b * 2f64.powi(scale);
+            assert_same_bits(&euler_step(&p, &b, h), &euler_step_oracle(&p, &b, h));
+            let scalar = euler_step_scalar(&p.data.0, &b.data.0, h);
+            assert_same_bits(&Mat4::from_data(nalgebra::ArrayStorage(scalar)), &euler_step_oracle(&p, &b, h));
+            // Not only for symmetric arguments.
+            let skewed = b + Mat4::from_fn(|i, j| (i as f64 - j as f64) * 0.37);
+            assert_same_bits(&euler_step(&p, &skewed, h), &euler_step_oracle(&p, &skewed, h));
+        }
 
         #[test]
         fn exact_step_solves_the_law_in_p_inverse(p in spd4(), b in sym4(), h in 1e-4..1e-2f64) {

@@ -6,6 +6,7 @@ pub(crate) mod coriolis;
 pub(crate) mod crba;
 pub(crate) mod energy;
 pub(crate) mod friction;
+pub(crate) mod gravity;
 pub(crate) mod kinematics;
 pub(crate) mod mass_solve;
 pub(crate) mod regressor;

@@ -53,20 +53,6 @@ pub fn rnea<'d>(
     Ok(&data.tau)
 }
 
-/// The gravity torques `g(q) = RNEA(q, 0, 0)`. O(n).
-///
-/// # Errors
-/// [`DynamicsError::Dimension`] if `q` has the wrong length.
-pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
-    check_len("q", q, model.nv())?;
-    data.scratch.fill(0.0);
-    let zeros = std::mem::take(&mut data.scratch);
-    let out = rnea(model, data, q, &zeros, &zeros).map(|_| ());
-    data.scratch = zeros;
-    out?;
-    Ok(&data.tau)
-}
-
 /// The bias torques `C(q, qd) qd + g(q) = RNEA(q, qd, 0)`. O(n).
 ///
 /// # Errors
