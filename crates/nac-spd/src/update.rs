@@ -190,7 +190,7 @@ fn mul_columns(a: &Columns, b: &Columns) -> Columns {
         }
         for k in 1..4 {
             for r in 0..4 {
-                c[r] = a[k][r] * bj[k] + c[r];
+                c[r] += a[k][r] * bj[k];
             }
         }
         out[j] = c;
@@ -257,7 +257,7 @@ mod tests {
         // Overflow, underflow, signed zeros, infinities and NaN on top of the
         // random cases below.
         let special = [0.0, -0.0, 1e-310, -3e-308, 1e300, -1e300, f64::MAX, f64::INFINITY, f64::NAN, 1.5, -2.25];
-        let mut k = 0usize;
+        let mut k = 0u64;
         for h in [1e-3, 1.0, 1e300, -0.0] {
             for _ in 0..200 {
                 let mut entry = || {
