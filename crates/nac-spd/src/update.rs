@@ -76,11 +76,11 @@ pub fn symmetrize(m: &Mat4) -> Mat4 {
 /// `symmetrize(&(p - p * b * p * h))`: each product is formed column by
 /// column as `c_j = ((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j` (`a_k` the
 /// columns of the left factor), nalgebra's order for fixed-size products,
-/// and the other steps are entrywise. Written on plain column arrays, the
-/// column operations are four-wide vector operations wherever the caller
-/// runs with AVX (see `nac-control`'s adaptation, which dispatches with
-/// pulp); Rust never fuses a multiply and an add, so the instruction set
-/// does not change the result. The diagonal of the symmetrised matrix is
+/// and the other steps are entrywise. Under pulp's runtime dispatch, on a
+/// CPU with AVX2 each column is one four-wide register (one broadcast,
+/// multiply and add per term); elsewhere the same operations run one
+/// number at a time. Rust never fuses a multiply and an add, so the
+/// instruction set does not change the result. The diagonal of the symmetrised matrix is
 /// computed like every other entry, `(m_ii + m_ii) / 2`, so that overflow
 /// behaves as before too.
 #[inline]
