@@ -7,6 +7,7 @@ pub(crate) mod crba;
 pub(crate) mod energy;
 pub(crate) mod filtered;
 pub(crate) mod friction;
+pub(crate) mod gravity;
 pub(crate) mod kinematics;
 pub(crate) mod mass_solve;
 pub(crate) mod momentum;
