@@ -1,0 +1,51 @@
+//! `nac.sweep`: a whole experiment (a TOML file) on rayon workers, written
+//! as CSV, with the GIL released.
+
+use crate::convert::{experiment_error, value_error};
+use nac_experiments::{Experiment, RunOptions, load_robot, run};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// Runs the experiment described by the TOML file `experiment` into
+/// `out_dir/<name>/` (`trials.csv`, `rounds.csv`, ...), exactly as
+/// `cargo xtask sweep --experiment FILE` does: trials seeded from
+/// (seed, case, draw), written in trial order, so the files do not depend
+/// on `threads` (0: one per core) or `batch` (1, 2, 4, 8 or 16 lanes of
+/// the batched plant; default 4). A folder with some trials already done
+/// is resumed. The experiment's `robot` path, when relative, is taken from
+/// `root` (default: the current directory). Runs without holding the GIL.
+///
+/// Returns `{"dir", "total", "skipped", "ran", "wall_seconds"}`. Raises
+/// `OSError` for files that cannot be read or written and `ValueError` for
+/// an invalid experiment.
+#[pyfunction]
+#[pyo3(signature = (experiment, out_dir, *, threads = 0, batch = None, root = None))]
+pub(crate) fn sweep<'py>(
+    py: Python<'py>,
+    experiment: PathBuf,
+    out_dir: PathBuf,
+    threads: usize,
+    batch: Option<usize>,
+    root: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let root = match root {
+        Some(r) => r,
+        None => std::env::current_dir().map_err(|e| value_error(format!("current directory: {e}")))?,
+    };
+    let options = RunOptions { threads, batch, ..RunOptions::default() };
+    let report = py
+        .detach(|| -> Result<_, nac_experiments::ExperimentError> {
+            let exp = Experiment::from_toml_file(&experiment)?;
+            let robot = load_robot(&exp, &root)?;
+            run(&exp, &robot, &out_dir, &options, &mut |_, _| {})
+        })
+        .map_err(experiment_error)?;
+    let d = PyDict::new(py);
+    d.set_item("dir", report.dir.display().to_string())?;
+    d.set_item("total", report.total)?;
+    d.set_item("skipped", report.skipped)?;
+    d.set_item("ran", report.ran)?;
+    d.set_item("wall_seconds", report.wall_seconds)?;
+    Ok(d)
+}

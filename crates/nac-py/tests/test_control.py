@@ -1,0 +1,184 @@
+"""The adaptive controller and the simulator from Python: the control law
+and the natural step checked by hand, and a closed-loop trial run by
+`nac.simulate` (the Rust simulator) against the same trial run in a Python
+loop of `AdaptiveController.tick` with the plant stepped through `nac.aba`."""
+
+import math
+import threading
+
+import numpy as np
+import pytest
+
+import nac
+
+
+def perturbed(wam, scale=0.1, seed=0):
+    """A copy of the WAM with every parameter off by a fixed pattern."""
+    rng = np.random.default_rng(seed)
+    est = wam.copy()
+    est.params = wam.params * (1 + scale * rng.uniform(-1, 1, wam.n_params))
+    assert np.all(est.consistency_margins() > 0)
+    return est
+
+
+def test_tick_is_remark_1_and_the_natural_euler_step(wam):
+    est = perturbed(wam)
+    lam, gain = 10.0, 2.0
+    ctrl = nac.AdaptiveController(est, "natural", gain, lambda_=lam)
+    rng = np.random.default_rng(1)
+    q, qd, t = rng.uniform(-1, 1, wam.nv), rng.uniform(-1, 1, wam.nv), 0.37
+    q_d, qd_d, qdd_d = ctrl.desired(t)
+    # The reference: q_d = A (cos(2 pi t / T) - 1) with A = 0.8, T = 5.
+    np.testing.assert_allclose(q_d, 0.8 * (np.cos(2 * np.pi * t / 5) - 1), rtol=1e-14)
+    phi_hat = ctrl.estimate
+    np.testing.assert_array_equal(phi_hat, est.params)
+    u = ctrl.tick(q, qd, t)
+    # Remark 1: u = Y(q, qd, a - lambda r, v) Phi_hat.
+    qt = q - q_d
+    v = qd_d - lam * qt
+    a = qdd_d - lam * (qd - qd_d)
+    r = qd - v
+    y = nac.slotine_li_regressor(est, q, qd, v, a - lam * r)
+    np.testing.assert_allclose(u, y @ phi_hat, rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(ctrl.r, r, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(ctrl.tracking_error, qt, rtol=0, atol=0)
+    b = y.T @ r
+    np.testing.assert_allclose(ctrl.b[: 10 * wam.nv], b, rtol=1e-10, atol=1e-9)
+    # The natural law, Euler step, per link: P+ = P - h P B P, h = dt / gamma.
+    h = ctrl.dt * gain
+    new = ctrl.estimate
+    for i in range(wam.nv):
+        p = nac.pseudo_inertia(phi_hat[10 * i : 10 * i + 10])
+        want = nac.inertial_params(p - h * p @ nac.adjoint(b[10 * i : 10 * i + 10]) @ p)
+        np.testing.assert_allclose(new[10 * i : 10 * i + 10], want, rtol=1e-9, atol=1e-12)
+    assert ctrl.all_consistent and ctrl.consistent == [True] * wam.nv
+    assert ctrl.law == "natural" and ctrl.gain == gain and ctrl.links == list(range(wam.nv))
+
+
+def test_only_the_listed_links_adapt(wam):
+    est = perturbed(wam)
+    ctrl = nac.AdaptiveController(est, "euclidean", 1e-3, links=[6])
+    before = ctrl.estimate
+    ctrl.tick(np.full(wam.nv, 0.1), np.full(wam.nv, 0.5), 0.2)
+    after = ctrl.estimate
+    np.testing.assert_array_equal(after[:60], before[:60])
+    assert not np.array_equal(after[60:], before[60:])
+    assert len(ctrl.consistency_margins()) == 1
+
+
+def python_loop(truth, ctrl, plant_rate=10000.0):
+    """The closed loop of nac-control's `simulate` (ideal sensing, no delay,
+    semi-implicit Euler), written again in Python on the bindings."""
+    n = truth.nv
+    control_rate = 1.0 / ctrl.dt
+    substeps = round(plant_rate / control_rate)
+    dt_plant = (1.0 / control_rate) / substeps
+    ticks = round(ctrl.duration / (1.0 / control_rate))
+    q, qd, _ = ctrl.desired(0.0)
+    deg2_per_rad2 = (180.0 / math.pi) * (180.0 / math.pi)
+    total, count, inconsistent, max_torque = 0.0, 0, 0, 0.0
+    for k in range(ticks):
+        t = k / control_rate
+        inconsistent += not ctrl.all_consistent
+        u = ctrl.tick(q, qd, t)
+        max_torque = max(max_torque, float(np.abs(u).max()))
+        err2 = 0.0
+        for e in ctrl.tracking_error:
+            err2 += e * e
+        total += err2 * deg2_per_rad2
+        count += n
+        for _ in range(substeps):
+            qdd = nac.aba(truth, q, qd, u)
+            qd = qd + dt_plant * qdd
+            q = q + dt_plant * qd
+    return {
+        "rms_deg": math.sqrt(total / count),
+        "frac_inconsistent": inconsistent / ticks,
+        "max_torque": max_torque,
+        "ticks": ticks,
+        "final_divergence": ctrl.divergence_to(truth),
+        "final_param_error": ctrl.param_error_norm(truth),
+        "q": q,
+    }
+
+
+@pytest.mark.parametrize("law", ["natural", "euclidean", "natural-retraction"])
+def test_closed_loop_trial_matches_the_rust_simulator(wam, law):
+    est = perturbed(wam, 0.2, seed=3)
+    settings = dict(amplitude=0.3, period=1.0, rounds=1)
+    rust_ctrl = nac.AdaptiveController(est, law, **settings)
+    py_ctrl = nac.AdaptiveController(est, law, **settings)
+    out = nac.simulate(wam, rust_ctrl, record_every=100)
+    mine = python_loop(wam, py_ctrl)
+    assert not out["diverged"] and out["reason"] is None
+    assert out["ticks"] == mine["ticks"] == 1000
+    # The same floating-point operations in the same order: the same numbers.
+    np.testing.assert_array_equal(rust_ctrl.estimate, py_ctrl.estimate)
+    for key in ("rms_deg", "frac_inconsistent", "max_torque", "final_divergence", "final_param_error"):
+        assert out[key] == pytest.approx(mine[key], rel=1e-13, abs=0), key
+    assert out["rms_last_round_deg"] == pytest.approx(out["rms_deg"], rel=1e-13)
+    assert out["rounds"][0]["round"] == 1 and out["rounds"][0]["amplitude"] == 0.3
+    rec = out["record"]
+    assert rec["t"].shape == (10,) and rec["q"].shape == (10, wam.nv)
+    assert rec["consistency"].shape == (10, wam.nv)
+    # The tracking is good and the estimate improved.
+    assert out["rms_deg"] < 2.0
+    assert out["final_divergence"] < nac.AdaptiveController(est, law).divergence_to(wam)
+
+
+def test_simulate_reports_divergence(wam):
+    est = perturbed(wam)
+    ctrl = nac.AdaptiveController(est, "euclidean", 10.0, amplitude=0.8, period=1.0)
+    out = nac.simulate(wam, ctrl, max_tracking_error=0.05)
+    assert out["diverged"] and "exceeds the bound" in out["reason"]
+    assert out["ticks"] < 1000 and math.isfinite(out["rms_deg"])
+
+
+SWEEP = """name = "tiny"
+seed = 7
+robot = "assets/robots/wam7.urdf"
+laws = ["natural", "euclidean"]
+draws = 2
+adapted = "all"
+
+[controller]
+kind = "slotine-li"
+lambda = 10.0
+
+[trajectory]
+period = 0.5
+amplitudes = [0.3]
+
+[cases]
+kind = "noise"
+sigmas = [0.1]
+"""
+
+
+def test_sweep_is_deterministic_and_releases_the_gil(tmp_path, wam_path):
+    root = wam_path.parents[2]
+    exp = tmp_path / "tiny.toml"
+    exp.write_text(SWEEP)
+    result = {}
+
+    def work():
+        result["one"] = nac.sweep(exp, tmp_path / "a", threads=1, root=root)
+
+    worker = threading.Thread(target=work)
+    spins = 0
+    worker.start()
+    while worker.is_alive():
+        spins += 1
+    worker.join()
+    report = result["one"]
+    assert report["total"] == 4 and report["ran"] == 4 and report["skipped"] == 0
+    # Python kept running while the sweep ran: the GIL was released.
+    assert spins > 1000, spins
+    two = nac.sweep(exp, tmp_path / "b", threads=2, batch=1, root=root)
+    assert two["ran"] == 4
+    a = (tmp_path / "a" / "tiny" / "trials.csv").read_text()
+    b = (tmp_path / "b" / "tiny" / "trials.csv").read_text()
+    assert a == b and len(a.splitlines()) == 5
+    # A second run finds everything done.
+    again = nac.sweep(exp, tmp_path / "a", root=root)
+    assert again["skipped"] == 4 and again["ran"] == 0
