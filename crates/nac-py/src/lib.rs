@@ -15,10 +15,14 @@
 //! pseudo-inertia, and the metric `tr(P^-1 X P^-1 Y)`.
 //!
 //! # Unsafe code
-//! The workspace denies `unsafe_code`. PyO3's `#[pymodule]`, `#[pyclass]`,
-//! `#[pymethods]` and `#[pyfunction]` expand to `unsafe` FFI glue, so the
-//! lint is allowed on exactly the items those macros annotate (see
-//! `docs/dependencies.md`); this crate writes no `unsafe` itself.
+//! None, and none allowed: the crate is `#![forbid(unsafe_code)]`, stricter
+//! than the workspace's `deny`. PyO3's attribute macros (`#[pymodule]`,
+//! `#[pyclass]`, `#[pymethods]`, `#[pyfunction]`) do expand to `unsafe` FFI
+//! glue, but PyO3 0.30 gives those `unsafe` tokens the macro's own span, so
+//! the lint does not see them as this crate's code and no `allow` is
+//! needed (see `docs/dependencies.md`).
+
+#![forbid(unsafe_code)]
 
 mod control;
 mod convert;

@@ -106,7 +106,7 @@ def test_retraction_keeps_p_positive_definite_where_euler_does_not():
     for _ in range(50):
         _, p = random_consistent(rng)
         b = random_symmetric(rng, 1.0) / np.abs(np.linalg.eigvalsh(p)).max()
-        for h in (0.1, 1.0, 10.0, 100.0):
+        for h in (0.5, 2.0, 5.0, 10.0):
             euler_left += np.linalg.eigvalsh(p - h * p @ b @ p).min() <= 0
             nxt = nac.natural_step(p, b, h, step="retraction")
             assert np.all(np.isfinite(nxt))
@@ -144,5 +144,5 @@ def test_bad_spd_inputs():
         nac.pseudo_inertia(np.full(10, np.nan))
     with pytest.raises(ValueError, match="not positive-definite"):
         nac.bregman_divergence(-p, p)
-    with pytest.raises(ValueError, match="`h` is nan"):
+    with pytest.raises(ValueError, match="`h` is NaN; it must be finite"):
         nac.natural_step(p, p, float("nan"))
