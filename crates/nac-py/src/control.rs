@@ -2,7 +2,7 @@
 //! adaptation laws) and `nac.simulate`, one closed-loop trial on the Rust
 //! simulator.
 
-use crate::convert::{Vector, value_error, vector_out};
+use crate::convert::{Array1, Vector, value_error, vector_out};
 use crate::input;
 use crate::model::PyModel;
 use nac_control::{
@@ -163,12 +163,7 @@ impl PyController {
     }
 
     /// The reference `(q_d, qd_d, qdd_d)` at time `t`.
-    #[allow(clippy::type_complexity)]
-    fn desired<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: f64,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn desired<'py>(&mut self, py: Python<'py>, t: f64) -> PyResult<(Array1<'py>, Array1<'py>, Array1<'py>)> {
         let t = input::check_scalar("t", t, false)?;
         self.reference.eval(t, &mut self.desired);
         Ok((vector_out(py, &self.desired.q), vector_out(py, &self.desired.qd), vector_out(py, &self.desired.qdd)))

@@ -125,6 +125,9 @@ impl<'py> Matrix<'py> {
     }
 }
 
+/// A 1-D `float64` array owned by Python.
+pub(crate) type Array1<'py> = Bound<'py, PyArray1<f64>>;
+
 /// A new 1-D array holding `x`.
 pub(crate) fn vector_out<'py>(py: Python<'py>, x: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, x)

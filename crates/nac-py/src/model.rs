@@ -2,7 +2,7 @@
 //! style: the model first, its work buffers (`nac_multibody::Data`) kept
 //! inside it, so a call allocates nothing but its output array.
 
-use crate::convert::{Matrix, Vector, matrix_out, model_error, value_error, vector_out};
+use crate::convert::{Array1, Matrix, Vector, matrix_out, model_error, value_error, vector_out};
 use crate::input::{self, InputError};
 use nac_multibody::{Data, Model, ReferenceFrame, UrdfOptions};
 use numpy::{PyArray1, PyArray2};
@@ -422,7 +422,7 @@ pub(crate) fn slotine_li_with_adjoint<'py>(
     v: &Bound<'py, PyAny>,
     a: &Bound<'py, PyAny>,
     r: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<(Array1<'py>, Array1<'py>)> {
     let (q, qd) = (Vector::new(q, "q")?, Vector::new(qd, "qd")?);
     let (v, a, r) = (Vector::new(v, "v")?, Vector::new(a, "a")?, Vector::new(r, "r")?);
     let m = &mut *model;

@@ -33,10 +33,9 @@ def test_matches_rust(wam, reference, name):
         s = state(raw)
         got = FUNCS[name](wam, s)
         want = np.asarray(raw[name], dtype=np.float64)
-        # Same code, same inputs: equal up to the last bits (the JSON
-        # round-trips every f64 exactly).
-        scale = max(1.0, float(np.max(np.abs(want))))
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * scale, err_msg=name)
+        # Same code, same inputs: the same bits (the JSON round-trips every
+        # f64 exactly, and Rust never reorders or fuses float operations).
+        np.testing.assert_array_equal(got, want, err_msg=name)
 
 
 def test_shapes_and_dtypes(wam):
