@@ -41,7 +41,9 @@ def main():
         ("nac.coriolis_matrix", lambda: nac.coriolis_matrix(model, q, qd)),
         ("nac.gravity", lambda: nac.gravity(model, q)),
     ]
-    ctrl = nac.AdaptiveController(model, "natural")
+    # A tiny gain: the same work per tick, but thousands of ticks at one
+    # state off the trajectory do not drive the estimate out of range.
+    ctrl = nac.AdaptiveController(model.copy(), "natural", 1e-9)
     rows.append(("AdaptiveController.tick (natural)", lambda: ctrl.tick(q, qd, 0.1)))
     try:
         import pinocchio as pin
