@@ -65,7 +65,7 @@ struct SelectArgs {
 #[derive(Args, Debug, Clone, Default)]
 pub struct RobotArgs {
     /// Run the built-in experiments on this robot (a URDF file) instead of
-    /// the WAM; results go to OUT/<robot file name>/. Trajectories are
+    /// the WAM; results go to `OUT/<robot file name>/`. Trajectories are
     /// fitted to its joint limits; experiments with WAM joint values are
     /// skipped.
     #[arg(long)]
@@ -87,7 +87,7 @@ struct MergeArgs {
     /// Output folder (default target/nac, or target/nac-quick with --quick).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// The robot the shards ran on (its results are under OUT/<robot>/).
+    /// The robot the shards ran on (its results are under `OUT/<robot>/`).
     #[arg(long)]
     robot: Option<PathBuf>,
 }
@@ -131,7 +131,7 @@ struct ReproduceArgs {
 }
 
 /// The robot of a run: the WAM (the paper's; results directly under OUT/, as
-/// the docs and tests expect) or another one (results under OUT/<name>/).
+/// the docs and tests expect) or another one (results under `OUT/<name>/`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum RobotChoice {
     /// The bundled WAM.
