@@ -323,6 +323,23 @@ impl Adaptation {
         (!self.joints.is_empty()).then_some(self.min_joint_param)
     }
 
+    /// Replaces the state of every adapted link by the estimate's current
+    /// parameters (the indirect scheme writes its solutions into the model;
+    /// this keeps the consistency flags, divergence and error metrics in
+    /// step). For the constant pullback and the exact step the stored
+    /// matrices are those of the new point.
+    pub(crate) fn reset_links(&mut self, estimate: &Model) {
+        for s in &mut self.links {
+            s.phi = *estimate.link_params(s.body);
+            s.p = pseudo_inertia(&s.phi);
+            let chol = Cholesky4::new(&s.p);
+            s.consistent = chol.is_some();
+            if let Some(c) = chol {
+                s.p_inv = c.inverse();
+            }
+        }
+    }
+
     /// Whether every adapted estimate is physically consistent: each
     /// adapted link's `f(phi_hat)` positive-definite (by Cholesky; this is the
     /// per-tick check), and each adapted joint parameter non-negative.

@@ -21,6 +21,7 @@
 use crate::ControlError;
 use crate::adaptation::Adaptation;
 use crate::composite::Composite;
+use crate::indirect::{Indirect, IndirectSettings};
 use crate::lyapunov::solve_lyapunov;
 use crate::trajectory::Desired;
 use nac_multibody::{Data, DynamicsError, Model, SignFunction, mass_matrix_solve, rnea, slotine_li_with_adjoint};
@@ -150,6 +151,9 @@ pub struct AdaptiveController {
     sign: SignFunction,
     /// The prediction term of a composite law (`None`: the direct law).
     composite: Option<Composite>,
+    /// The indirect scheme, which replaces the adaptation law (`None`: the
+    /// law adapts).
+    indirect: Option<Box<Indirect>>,
 }
 
 fn positive(what: &'static str, x: f64) -> Result<f64, ControlError> {
@@ -231,6 +235,7 @@ impl AdaptiveController {
             needs_signs,
             sign: Self::DEFAULT_FRICTION_SIGN,
             composite: None,
+            indirect: None,
         })
     }
 
@@ -244,10 +249,47 @@ impl AdaptiveController {
     /// [`ControlError::InvalidSetting`] or [`ControlError::Dynamics`] for bad
     /// settings.
     pub fn with_composite(mut self, kappa: f64, bandwidth: f64) -> Result<Self, ControlError> {
+        if self.indirect.is_some() {
+            return Err(ControlError::InvalidSetting {
+                what: "composite gain kappa",
+                value: kappa,
+                why: "the indirect scheme replaces the adaptation law; it cannot also be composite",
+            });
+        }
         let joints = (self.adaptation.adapts_joints() || self.estimate.has_armature() || self.estimate.has_friction())
             .then_some(self.sign);
         self.composite = Some(Composite::new(&self.estimate, kappa, bandwidth, self.dt, joints)?);
         Ok(self)
+    }
+
+    /// Replaces the adaptation law by the indirect scheme (module
+    /// `indirect`): every `settings.update_period` the estimate of the
+    /// adapted links becomes the geometric identification on the filtered
+    /// torque equations of the recent past (exponential window), and it is
+    /// held in between. The adaptation's own law is not run (build it with
+    /// any law, e.g. `no-adaptation`; it only names the adapted links and
+    /// keeps the consistency and divergence metrics). Not combinable with a
+    /// composite law.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] for bad settings, a composite law,
+    /// or adapted joint parameters; [`ControlError::InconsistentInitialEstimate`].
+    pub fn with_indirect(mut self, settings: IndirectSettings) -> Result<Self, ControlError> {
+        if self.composite.is_some() {
+            return Err(ControlError::InvalidSetting {
+                what: "composite gain kappa",
+                value: self.composite.as_ref().map_or(0.0, |c| c.kappa()),
+                why: "the indirect scheme replaces the adaptation law; it cannot also be composite",
+            });
+        }
+        let joints = (self.estimate.has_armature() || self.estimate.has_friction()).then_some(self.sign);
+        self.indirect = Some(Box::new(Indirect::new(&self.estimate, &self.adaptation, settings, self.dt, joints)?));
+        Ok(self)
+    }
+
+    /// The indirect scheme, if it replaces the adaptation law.
+    pub fn indirect(&self) -> Option<&Indirect> {
+        self.indirect.as_deref()
     }
 
     /// The prediction term, if the law is composite.
@@ -324,6 +366,11 @@ impl AdaptiveController {
     /// error for wrong input lengths.
     pub fn tick(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<&[f64], ControlError> {
         self.compute(q, qd, qdd, desired)?;
+        if let Some(ind) = &mut self.indirect {
+            ind.tick(&mut self.estimate, &mut self.adaptation, &mut self.data, q, qd)?;
+            ind.hold(&self.u);
+            return Ok(&self.u);
+        }
         if let Some(c) = &mut self.composite {
             c.add_to_signal(&self.estimate, &mut self.data, q, qd, &mut self.b)?;
         }

@@ -10,6 +10,10 @@
 //! - Composite adaptation ([`AdaptiveController::with_composite`],
 //!   [`Composite`]): every law driven by `b + kappa W^T e`, with the
 //!   prediction error `e` of the filtered regressor (no `qdd` needed).
+//! - The indirect scheme ([`AdaptiveController::with_indirect`],
+//!   [`Indirect`]): certainty equivalence on the geometric identification
+//!   of `nac-identify` over an exponential window of filtered torque
+//!   equations, re-solved every update period.
 //! - [`AdaptiveController`]: one allocation-free control-and-adaptation tick.
 //! - [`Plant`] and [`simulate`]: the true model under forward dynamics at the
 //!   plant rate, the controller at the control rate with zero-order hold, the
@@ -35,6 +39,7 @@ mod batch;
 mod composite;
 mod controller;
 mod error;
+mod indirect;
 mod least_squares;
 mod lyapunov;
 mod noise;
@@ -49,6 +54,7 @@ pub use batch::{BatchPlant, simulate_batch};
 pub use composite::{Composite, composite_law_from_name};
 pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
 pub use error::ControlError;
+pub use indirect::{Indirect, IndirectPrior, IndirectSettings};
 pub use least_squares::{LeastSquaresFit, fit_least_squares};
 pub use lyapunov::solve_lyapunov;
 pub use nac_spd::update::NaturalStep;

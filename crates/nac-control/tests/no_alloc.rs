@@ -248,3 +248,29 @@ fn composite_ticks_and_the_filtered_regressor_do_not_allocate() {
     });
     assert_eq!(n, 0, "filtered regressor: {n} allocations in 100 updates");
 }
+
+#[test]
+fn indirect_ticks_between_solves_do_not_allocate() {
+    let truth = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap();
+    let reference = Reference::uniform(7, 0.8, 5.0, 1);
+    let mut d = Desired::zeros(7);
+    reference.eval(0.7, &mut d);
+    let q: Vec<f64> = d.q.iter().map(|x| x + 0.01).collect();
+    let qd: Vec<f64> = d.qd.iter().map(|x| x - 0.01).collect();
+    let qdd = vec![0.0; 7];
+    let a = Adaptation::new(AdaptationLaw::NoAdaptation, 0.0, &truth, &[6]).unwrap();
+    // One solve every 1000 ticks: the 998 ticks after the warm-up hold none.
+    let settings = IndirectSettings { update_period: 1.0, ..IndirectSettings::default() };
+    let mut c =
+        AdaptiveController::new(ControlLaw::paper(), a, truth.clone(), 1e-3).unwrap().with_indirect(settings).unwrap();
+    c.tick(&q, &qd, &qdd, &d).unwrap();
+    let n = allocations_during(|| {
+        for _ in 0..998 {
+            c.tick(&q, &qd, &qdd, &d).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "indirect: {n} allocations in 998 ticks without a solve");
+    assert_eq!(c.indirect().unwrap().solves(), 0);
+    c.tick(&q, &qd, &qdd, &d).unwrap();
+    assert_eq!(c.indirect().unwrap().solves(), 1);
+}

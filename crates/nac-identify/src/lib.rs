@@ -17,6 +17,10 @@
 //! - [`identify`] (with [`newton::solve`] inside) and the baseline
 //!   [`least_squares`].
 //! - [`BoundingEllipsoid`]: the optional realisability constraint.
+//! - [`Statistics`] and [`identify_from_statistics`]: the same problem from
+//!   sufficient statistics (`A^T A`, `A^T y`, `y^T y`, with optional
+//!   exponential forgetting), at a cost independent of the number of
+//!   samples (the indirect adaptive scheme of `nac-control`).
 //!
 //! Conventions are those of the workspace: `phi = [m, h, I_xx, I_yy, I_zz,
 //! I_xy, I_yz, I_zx]` about the link frame's origin; `D` and the metric
@@ -28,6 +32,7 @@ mod error;
 mod least_squares;
 pub mod newton;
 mod objective;
+mod statistics;
 
 pub use dataset::{Dataset, Samples, TorqueForm};
 pub use ellipsoid::{BoundingEllipsoid, point_mass};
@@ -35,6 +40,7 @@ pub use error::IdentifyError;
 pub use least_squares::{LeastSquares, least_squares};
 pub use newton::{NewtonOptions, NewtonResult};
 pub use objective::{Objective, ObjectiveParts};
+pub use statistics::Statistics;
 
 use nac_multibody::Model;
 use nac_spd::{Vec10, consistency};
@@ -95,22 +101,7 @@ pub fn identify(
 ) -> Result<Identification, IdentifyError> {
     let links = dataset.links().to_vec();
     let name = |k: usize| model.body_name(links[k]).to_string();
-    for (k, phi) in prior.iter().enumerate().take(links.len()) {
-        let c = consistency(phi).relative();
-        if c.is_nan() || c <= 0.0 || nac_spd::Cholesky4::new(&nac_spd::pseudo_inertia(phi)).is_none() {
-            return Err(IdentifyError::InconsistentPrior { link: name(k), relative: c });
-        }
-    }
-    let qs: Option<(Vec<nac_spd::Mat4>, f64)> =
-        options.ellipsoids.as_ref().map(|(e, mu)| (e.iter().map(|e| e.q_matrix()).collect(), *mu));
-    if let Some((e, _)) = &options.ellipsoids {
-        for (k, (ell, phi)) in e.iter().zip(prior).enumerate() {
-            let m = ell.margin(phi);
-            if m.is_nan() || m <= 0.0 {
-                return Err(IdentifyError::PriorOutsideEllipsoid { link: name(k), value: m });
-            }
-        }
-    }
+    let qs = check_prior(prior, options, &name)?;
     let objective = Objective::new(dataset, prior, options.gamma, qs.as_ref().map(|(q, mu)| (&q[..], *mu)))?;
     let x0: Vec<f64> = prior.iter().flat_map(|p| p.iter().copied()).collect();
     let j0 = objective.value_exact(dataset, &x0).map(|p| p.total).unwrap_or(f64::INFINITY);
@@ -128,4 +119,57 @@ pub fn identify(
         fit_relative,
         margins,
     })
+}
+
+/// Checks that every prior is consistent and inside its ellipsoid; returns
+/// the ellipsoids' `Q` matrices with the barrier weight.
+type Barrier = Option<(Vec<nac_spd::Mat4>, f64)>;
+
+fn check_prior(
+    prior: &[Vec10],
+    options: &IdentifyOptions,
+    name: &dyn Fn(usize) -> String,
+) -> Result<Barrier, IdentifyError> {
+    for (k, phi) in prior.iter().enumerate() {
+        let c = consistency(phi).relative();
+        if c.is_nan() || c <= 0.0 || nac_spd::Cholesky4::new(&nac_spd::pseudo_inertia(phi)).is_none() {
+            return Err(IdentifyError::InconsistentPrior { link: name(k), relative: c });
+        }
+    }
+    if let Some((e, _)) = &options.ellipsoids {
+        for (k, (ell, phi)) in e.iter().zip(prior).enumerate() {
+            let m = ell.margin(phi);
+            if m.is_nan() || m <= 0.0 {
+                return Err(IdentifyError::PriorOutsideEllipsoid { link: name(k), value: m });
+            }
+        }
+    }
+    Ok(options.ellipsoids.as_ref().map(|(e, mu)| (e.iter().map(|e| e.q_matrix()).collect(), *mu)))
+}
+
+/// Identification from sufficient statistics ([`Statistics`]): the same
+/// objective as [`identify`] (data term `(x^T S_AA x - 2 S_Ay^T x + S_yy) /
+/// (2 S_w)`, divergence to `prior`, optional ellipsoids) and the same damped
+/// Newton method, started at `start` (one consistent `phi` per link, inside
+/// its ellipsoid; `None`: the prior). Costs `O((10 L)^3)` per Newton step
+/// whatever the number of samples behind the statistics. Links are named
+/// `#k` (their position in `prior`) in errors.
+///
+/// # Errors
+/// [`IdentifyError::InconsistentPrior`], [`IdentifyError::PriorOutsideEllipsoid`],
+/// [`IdentifyError::InvalidSetting`] (empty statistics, wrong counts, an
+/// infeasible start), [`IdentifyError::SingularHessian`].
+pub fn identify_from_statistics(
+    stats: &Statistics,
+    prior: &[Vec10],
+    start: Option<&[Vec10]>,
+    options: &IdentifyOptions,
+) -> Result<NewtonResult, IdentifyError> {
+    let name = |k: usize| format!("#{k}");
+    let qs = check_prior(prior, options, &name)?;
+    let objective = Objective::from_statistics(stats, prior, options.gamma, qs.as_ref().map(|(q, mu)| (&q[..], *mu)))?;
+    let start = start.unwrap_or(prior);
+    let x0: Vec<f64> = start.iter().flat_map(|p| p.iter().copied()).collect();
+    let j0 = objective.value(&x0).map(|p| p.total).unwrap_or(f64::INFINITY);
+    newton::solve(&objective, start, j0, options.newton)
 }

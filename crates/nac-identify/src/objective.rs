@@ -73,6 +73,52 @@ impl Objective {
         ellipsoids: Option<(&[Mat4], f64)>,
     ) -> Result<Self, IdentifyError> {
         let cols = dataset.cols();
+        let a = dataset.matrix();
+        let samples = (dataset.rows() / dataset.joints()).max(1) as f64;
+        let h = (a.transpose() * a) * faer::Scale(1.0 / samples);
+        let gm = a.transpose() * dataset.rhs();
+        let g = (0..cols).map(|i| gm[(i, 0)] / samples).collect();
+        let c = 0.5 * dataset.rhs().squared_norm_l2() / samples;
+        Self::assemble(h, g, c, prior, gamma, ellipsoids)
+    }
+
+    /// The same objective from sufficient statistics (module
+    /// [`crate::Statistics`]): `H = S_AA / S_w`, `g = S_Ay / S_w`, and the
+    /// constant `S_yy / (2 S_w)`, so that with unit weights it is the
+    /// objective of the samples the statistics were gathered from.
+    ///
+    /// # Errors
+    /// As [`Objective::new`], and [`IdentifyError::InvalidSetting`] if the
+    /// statistics hold no weight.
+    pub fn from_statistics(
+        stats: &crate::Statistics,
+        prior: &[Vec10],
+        gamma: f64,
+        ellipsoids: Option<(&[Mat4], f64)>,
+    ) -> Result<Self, IdentifyError> {
+        let w = stats.weight();
+        if !(w.is_finite() && w > 0.0) {
+            return Err(IdentifyError::InvalidSetting {
+                what: "total weight of the statistics",
+                value: w,
+                why: "must be positive: add at least one sample",
+            });
+        }
+        let cols = stats.cols();
+        let h = Mat::from_fn(cols, cols, |r, c| stats.aa()[c * cols + r] / w);
+        let g = stats.ay().iter().map(|x| x / w).collect();
+        Self::assemble(h, g, 0.5 * stats.yy() / w, prior, gamma, ellipsoids)
+    }
+
+    fn assemble(
+        h: Mat<f64>,
+        g: Vec<f64>,
+        c: f64,
+        prior: &[Vec10],
+        gamma: f64,
+        ellipsoids: Option<(&[Mat4], f64)>,
+    ) -> Result<Self, IdentifyError> {
+        let cols = h.ncols();
         if prior.len() * 10 != cols {
             return Err(IdentifyError::InvalidSetting {
                 what: "number of prior links",
@@ -117,12 +163,6 @@ impl Objective {
                 Some((mu, qs.iter().map(adjoint_inv).collect()))
             }
         };
-        let a = dataset.matrix();
-        let samples = (dataset.rows() / dataset.joints()).max(1) as f64;
-        let h = (a.transpose() * a) * faer::Scale(1.0 / samples);
-        let gm = a.transpose() * dataset.rhs();
-        let g = (0..cols).map(|i| gm[(i, 0)] / samples).collect();
-        let c = 0.5 * dataset.rhs().squared_norm_l2() / samples;
         Ok(Self { h, g, c, gamma, prior_inv, prior_ln_det, barrier })
     }
 

@@ -253,3 +253,63 @@ fn bad_samples_and_settings_are_refused_with_the_place_at_fault() {
         .unwrap_err();
     assert!(matches!(err, IdentifyError::InvalidSetting { .. }));
 }
+
+#[test]
+fn statistics_give_the_minimiser_of_the_samples() {
+    let truth = wam();
+    let data = dataset(&exciting(0.5, 11));
+    let prior = perturbed(&truth, 0.3, 12);
+    let opts = IdentifyOptions { gamma: 1e-4, ..IdentifyOptions::default() };
+    let from_samples = identify(&truth, &data, &prior, &opts).unwrap();
+    // Accumulated sample by sample (n rows each), and in one go from the dataset.
+    let n = data.joints();
+    let cols = data.cols();
+    let mut stats = Statistics::new(cols);
+    let (a, y) = (data.matrix(), data.rhs());
+    for k in 0..data.rows() / n {
+        let block: Vec<f64> = (0..cols).flat_map(|c| (0..n).map(move |j| a[(k * n + j, c)])).collect();
+        let rhs: Vec<f64> = (0..n).map(|j| y[(k * n + j, 0)]).collect();
+        stats.add(&block, &rhs, 1.0).unwrap();
+    }
+    let whole = Statistics::from_dataset(&data);
+    for s in [&stats, &whole] {
+        let r = identify_from_statistics(s, &prior, None, &opts).unwrap();
+        assert!(r.converged, "{r:?}");
+        assert_same(&r.params, &from_samples.params);
+    }
+    // A warm start elsewhere reaches the same minimiser.
+    let start = perturbed(&truth, 0.2, 13);
+    let r = identify_from_statistics(&stats, &prior, Some(&start), &opts).unwrap();
+    assert_same(&r.params, &from_samples.params);
+    // Forgetting scales every statistic and leaves the minimiser alone.
+    let mut half = stats.clone();
+    half.forget(0.5).unwrap();
+    let r = identify_from_statistics(&half, &prior, None, &opts).unwrap();
+    assert_same(&r.params, &from_samples.params);
+}
+
+/// The two minimisers agree to `1e-9` relative per link: the data's
+/// Hessian is ill-conditioned (the combinations the motion barely excites
+/// are held by the divergence alone) and the two forms sum `A^T A` in
+/// different orders; the measured worst is about `4e-10`.
+fn assert_same(a: &[nac_spd::Vec10], b: &[nac_spd::Vec10]) {
+    let worst = a.iter().zip(b).map(|(p, q)| (p - q).norm() / q.norm().max(1.0)).fold(0.0, f64::max);
+    assert!(worst <= 1e-9, "worst relative difference {worst:e}");
+}
+
+#[test]
+fn statistics_refuse_bad_input_naming_the_value() {
+    let mut s = Statistics::new(10);
+    let e = s.add(&[0.0; 7], &[0.0; 1], 1.0).unwrap_err();
+    assert!(e.to_string().contains("sample matrix length"), "{e}");
+    let e = s.add(&[0.0; 10], &[0.0], f64::NAN).unwrap_err();
+    assert!(e.to_string().contains("sample weight"), "{e}");
+    let mut a = [0.0; 10];
+    a[3] = f64::INFINITY;
+    let e = s.add(&a, &[0.0], 1.0).unwrap_err();
+    assert!(e.to_string().contains("inf"), "{e}");
+    assert!(s.forget(1.5).unwrap_err().to_string().contains("1.5"));
+    let prior = truth_params(&wam());
+    let e = identify_from_statistics(&s, &prior[6..], None, &IdentifyOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("total weight"), "{e}");
+}
