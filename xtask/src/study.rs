@@ -3,7 +3,7 @@
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use nac_experiments::robots::{ForRobot, for_robot, robot_folder_name};
-use nac_experiments::{Experiment, RunOptions, Shard, load_robot, merge, paper, run, summary};
+use nac_experiments::{BadPriorExperiment, Experiment, RunOptions, Shard, load_robot, merge, paper, run, summary};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -37,7 +37,8 @@ enum Command {
     },
     /// Print an experiment as TOML (a starting point for your own).
     Show {
-        /// Built-in name (fig1, fig2, fig3, gains, friction, friction-noise, friction-delay, friction-gains).
+        /// Built-in name (fig1, fig2, fig3, gains, friction, friction-noise, friction-delay, friction-gains,
+        /// bad-prior).
         name: String,
     },
 }
@@ -45,7 +46,8 @@ enum Command {
 #[derive(Args, Debug)]
 struct SelectArgs {
     /// A built-in experiment (fig1, fig2, fig3, gains, friction, friction-noise,
-    /// friction-delay, friction-gains), all, or a path to an experiment TOML file.
+    /// friction-delay, friction-gains, bad-prior), all, or a path to an
+    /// experiment TOML file.
     #[arg(long, short, default_value = "all")]
     experiment: String,
     /// Use the reduced `--quick` version of the built-in experiments.
@@ -234,7 +236,26 @@ impl SelectArgs {
         Ok(out)
     }
 
+    /// The `bad-prior` experiment if the selection includes it (`all`,
+    /// `bad-prior`, or a TOML file of that kind, recognised by its
+    /// `guesses` list).
+    fn bad_prior(&self) -> Result<Option<BadPriorExperiment>, String> {
+        let exp = match self.experiment.as_str() {
+            "all" | "bad-prior" => paper::bad_prior(),
+            path if path.ends_with(".toml") && is_bad_prior_file(Path::new(path)) => {
+                BadPriorExperiment::from_toml_file(Path::new(path)).map_err(|e| e.to_string())?
+            }
+            _ => return Ok(None),
+        };
+        Ok(Some(if self.quick { paper::quick_bad_prior(exp) } else { exp }))
+    }
+
     fn experiments(&self) -> Result<Vec<Experiment>, String> {
+        if self.experiment == "bad-prior"
+            || (self.experiment.ends_with(".toml") && is_bad_prior_file(Path::new(&self.experiment)))
+        {
+            return Ok(Vec::new());
+        }
         let mut list = if self.experiment == "all" {
             paper::BUILT_IN.iter().map(|n| paper::built_in(n).expect("built-in")).collect()
         } else if paper::BUILT_IN.contains(&self.experiment.as_str()) {
@@ -260,6 +281,30 @@ impl SelectArgs {
         }
         Ok(list)
     }
+}
+
+/// Whether a TOML file holds a `bad-prior` experiment (a top-level
+/// `guesses` list); unreadable files are not, and get the ordinary error.
+fn is_bad_prior_file(path: &Path) -> bool {
+    std::fs::read_to_string(path)
+        .is_ok_and(|t| t.lines().map(str::trim_start).any(|l| l.starts_with("[[guesses]]") || l.starts_with("guesses")))
+}
+
+/// Runs the `bad-prior` experiment (on the WAM only: its loads sit on the
+/// WAM's tool plate) and writes its CSV files; returns the wall time.
+fn sweep_bad_prior(exp: &BadPriorExperiment, robot: &RobotChoice, out: &Path, threads: usize) -> Result<f64, String> {
+    if *robot != RobotChoice::Wam {
+        println!("skipped: {} (its loads are placed on the WAM's tool plate)", exp.name);
+        return Ok(0.0);
+    }
+    let start = Instant::now();
+    let path = workspace_root().join(&exp.robot);
+    let model = nac_multibody::Model::from_urdf_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let outputs = exp.run(&model, threads).map_err(|e| e.to_string())?;
+    let dir = exp.write(&model, &outputs, out).map_err(|e| e.to_string())?;
+    let t = start.elapsed().as_secs_f64();
+    println!("{}: {} trials in {t:.1} s -> {}", exp.name, outputs.len(), dir.display());
+    Ok(t)
 }
 
 fn default_out(quick: bool) -> PathBuf {
@@ -290,6 +335,13 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
                     &out,
                     &RunOptions { threads: a.threads, shard: a.shard, batch: Some(a.batch), max_new_trials: None },
                 )?;
+            }
+            if let Some(exp) = a.select.bad_prior()? {
+                if a.shard.is_some() {
+                    println!("skipped: {} (not sharded; it takes well under a minute)", exp.name);
+                } else {
+                    sweep_bad_prior(&exp, &robot, &out, a.threads)?;
+                }
             }
             Ok(())
         }
@@ -323,6 +375,10 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
             std::fs::write(&path, &md).map_err(|e| format!("{}: {e}", path.display()))?;
             print!("{md}");
             println!("wrote {}", path.display());
+            Ok(())
+        }
+        Command::Show { name } if name == "bad-prior" => {
+            print!("{}", paper::bad_prior().to_toml());
             Ok(())
         }
         Command::Show { name } => {
@@ -393,6 +449,10 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
             &out,
             &RunOptions { threads: a.threads, shard: None, batch: Some(a.batch), max_new_trials: None },
         )?;
+        timings.push((exp.name.clone(), t));
+    }
+    if let Some(exp) = select.bad_prior()? {
+        let t = sweep_bad_prior(&exp, &robot, &out, a.threads)?;
         timings.push((exp.name.clone(), t));
     }
     let files = crate::plot::plot_all(&out).map_err(|e| e.to_string())?;

@@ -130,8 +130,15 @@ pub struct Indirect {
     current: Vec<Vec10>,
     solves: usize,
     failures: usize,
+    unconverged: usize,
     last_iterations: usize,
 }
+
+/// Stages of the path-following in `gamma` of each solve: `gamma
+/// PATH_RATIO^k` for `k = PATH_STAGES - 1, ..., 0`.
+const PATH_STAGES: i32 = 4;
+/// The ratio of successive `gamma` along the path.
+const PATH_RATIO: f64 = 10.0;
 
 impl Indirect {
     /// The scheme for the adapted links of `adaptation` on `estimate`
@@ -233,6 +240,7 @@ impl Indirect {
             initial,
             solves: 0,
             failures: 0,
+            unconverged: 0,
             last_iterations: 0,
         })
     }
@@ -257,7 +265,14 @@ impl Indirect {
         self.failures
     }
 
-    /// Newton iterations of the last successful solve.
+    /// The number of solves whose last stage stopped before the Newton
+    /// tolerance (iteration limit, or an iterate too near the cone's
+    /// boundary); their result, which decreased the objective, is used.
+    pub fn unconverged(&self) -> usize {
+        self.unconverged
+    }
+
+    /// Newton iterations of the last successful solve (all stages).
     pub fn last_iterations(&self) -> usize {
         self.last_iterations
     }
@@ -316,29 +331,44 @@ impl Indirect {
         Ok(())
     }
 
-    /// One solve from the statistics (allocates; see the module docs).
+    /// One solve from the statistics (allocates; see the module docs): a
+    /// short path-following in `gamma` (module docs, *Solver*), each stage
+    /// warm-started at the previous one's result, the first at the current
+    /// estimate.
     fn solve(&mut self, estimate: &mut Model, adaptation: &mut Adaptation) {
         self.solves += 1;
-        let options = IdentifyOptions {
-            gamma: self.settings.gamma,
-            ellipsoids: None,
-            newton: NewtonOptions { max_iterations: self.settings.max_iterations, ..NewtonOptions::default() },
-        };
         let prior = match self.settings.prior {
-            IndirectPrior::Initial => &self.initial,
-            IndirectPrior::Current => &self.current,
+            IndirectPrior::Initial => self.initial.clone(),
+            IndirectPrior::Current => self.current.clone(),
         };
-        match identify_from_statistics(&self.stats, prior, Some(&self.current), &options) {
-            Ok(r) => {
-                self.last_iterations = r.iterations;
-                for ((&b, phi), cur) in self.bodies.iter().zip(&r.params).zip(&mut self.current) {
-                    estimate.set_link_params(b, phi);
-                    *cur = *phi;
+        let mut start = self.current.clone();
+        let mut iterations = 0;
+        let mut converged = true;
+        for stage in (0..PATH_STAGES).rev() {
+            let options = IdentifyOptions {
+                gamma: self.settings.gamma * PATH_RATIO.powi(stage),
+                ellipsoids: None,
+                newton: NewtonOptions { max_iterations: self.settings.max_iterations, ..NewtonOptions::default() },
+            };
+            match identify_from_statistics(&self.stats, &prior, Some(&start), &options) {
+                Ok(r) => {
+                    iterations += r.iterations;
+                    converged = r.converged;
+                    start = r.params;
                 }
-                adaptation.reset_links(estimate);
+                Err(_) => {
+                    self.failures += 1;
+                    return;
+                }
             }
-            Err(_) => self.failures += 1,
         }
+        self.last_iterations = iterations;
+        self.unconverged += usize::from(!converged);
+        for ((&b, phi), cur) in self.bodies.iter().zip(&start).zip(&mut self.current) {
+            estimate.set_link_params(b, phi);
+            *cur = *phi;
+        }
+        adaptation.reset_links(estimate);
     }
 
     /// Remembers the torque commanded this tick (held until the next).

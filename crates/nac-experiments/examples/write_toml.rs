@@ -6,4 +6,6 @@ fn main() {
         let e = nac_experiments::paper::built_in(name).unwrap();
         std::fs::write(dir.join(format!("{name}.toml")), e.to_toml()).unwrap();
     }
+    let e = nac_experiments::paper::bad_prior();
+    std::fs::write(dir.join("bad-prior.toml"), e.to_toml()).unwrap();
 }

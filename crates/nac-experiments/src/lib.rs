@@ -11,10 +11,13 @@
 //! - [`results`]: the one reader of the results files and the statistics
 //!   over draws (used by the summary and by the figures).
 //! - [`robots`]: the built-in experiments on another robot.
+//! - [`bad_prior`]: the `bad-prior` experiment (wrong payload guesses;
+//!   direct, composite and indirect schemes), with its own TOML and CSV.
 //! - [`summary`]: tables and the paper's claims checked against the CSV.
 //!
 //! This crate and `xtask` are the only ones that write files.
 
+pub mod bad_prior;
 mod error;
 mod output;
 pub mod paper;
@@ -26,6 +29,7 @@ mod spec;
 pub mod summary;
 mod trial;
 
+pub use bad_prior::{BadPriorExperiment, Scheme};
 pub use error::ExperimentError;
 pub use output::{ROUNDS_HEADER, TIMESERIES_HEADER, TIMING_HEADER, TRIALS_EXTRA_COLUMNS, TRIALS_HEADER};
 pub use realism::{

@@ -287,6 +287,67 @@ pub fn built_in(name: &str) -> Result<Experiment, ExperimentError> {
     }
 }
 
+/// The `bad-prior` experiment (issue 9): the setting of Fig. 3 with its
+/// three payloads as truths and four guesses, from the paper's 1 kg sphere
+/// to ones that miss the load's mass almost entirely or misplace it; the
+/// direct and composite natural laws, the direct and composite Euclidean
+/// laws, and the indirect scheme with the initial guess and with the
+/// current estimate as prior; 10 rounds of the paper's trajectory.
+pub fn bad_prior() -> crate::BadPriorExperiment {
+    let (paper_guess, payloads) = fig3_payloads();
+    let sphere = |name: &str, mass: f64, radius: f64, center: [f64; 3]| PayloadSpec {
+        name: name.into(),
+        mass,
+        shape: ShapeSpec::Sphere { radius },
+        center,
+        rpy: [0.0; 3],
+    };
+    let guesses = vec![
+        PayloadSpec { name: "paper".into(), ..paper_guess },
+        sphere("light", 0.3, 0.05, [0.0, 0.0, 0.1]),
+        sphere("tiny", 0.05, 0.02, [0.0, 0.0, 0.1]),
+        sphere("misplaced", 0.3, 0.05, [0.15, -0.15, -0.05]),
+    ];
+    crate::BadPriorExperiment {
+        name: "bad-prior".into(),
+        description:
+            "Fig. 3 payloads from wrong guesses of increasing distance: direct, composite and indirect schemes (ours)"
+                .into(),
+        robot: WAM_URDF.into(),
+        frame: "tool_plate_link".into(),
+        laws: [
+            "natural",
+            "composite-natural",
+            "euclidean",
+            "composite-euclidean",
+            "indirect-initial",
+            "indirect-current",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rounds: 10,
+        period: 5.0,
+        amplitude: 0.8,
+        controller: ControllerSpec::SlotineLi { lambda: 10.0 },
+        composite: crate::bad_prior::CompositeSpec { kappa: 1.0, bandwidth: 20.0 },
+        indirect: Default::default(),
+        sim: SimSpec::default(),
+        payloads,
+        guesses,
+    }
+}
+
+/// The reduced `bad-prior` for `--quick`: the paper's guess and the
+/// farthest one, 3 rounds.
+pub fn quick_bad_prior(mut e: crate::BadPriorExperiment) -> crate::BadPriorExperiment {
+    e.rounds = e.rounds.min(3);
+    if e.guesses.len() > 2 {
+        let last = e.guesses.len() - 1;
+        e.guesses = vec![e.guesses[0].clone(), e.guesses[last].clone()];
+    }
+    e
+}
+
 /// A reduced version for a quick look (about a minute for all four on two
 /// cores): few draws, fewer rounds, a coarser gain grid. Same seeds, so its
 /// trials are a subset-like sample of the full study, not the same numbers.

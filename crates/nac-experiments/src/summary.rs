@@ -586,6 +586,7 @@ pub fn summary_markdown(out: &Path) -> Result<String, ExperimentError> {
         s += &friction.0;
         claims.extend(friction.1);
     }
+    s += &bad_prior_section(out)?;
     let _ = writeln!(s, "## The paper's claims, checked\n\n{}", claims_table(&claims));
     let robots = cross_robot_claims(out)?;
     if !robots.is_empty() {
@@ -910,4 +911,127 @@ mod tests {
         assert_eq!(verdicts, vec![Some(true), Some(false), Some(true), Some(true)], "{c:?}");
         assert!(c[3].evidence.contains("natural: 2.00 at x1, best 1.90 at x100"), "{}", c[3].evidence);
     }
+}
+
+/// The `bad-prior` section: the guesses' distances, the RMS per round of
+/// every scheme, convergence and consistency, and the Ellipsoid1 comparison.
+/// Empty if the experiment has not been run.
+///
+/// # Errors
+/// A malformed CSV file.
+pub fn bad_prior_section(out: &Path) -> Result<String, ExperimentError> {
+    use crate::results::{read_bad_prior_rounds, read_bad_prior_trials};
+    let dir = out.join("bad-prior");
+    let trials_path = dir.join("trials.csv");
+    if !trials_path.exists() {
+        return Ok(String::new());
+    }
+    let trials = rows_of(read_bad_prior_trials(&trials_path))?;
+    let rounds = rows_of(read_bad_prior_rounds(&dir.join("rounds.csv")))?;
+    let mut s = String::from(
+        "## bad-prior\n\nThe setting of Fig. 3 (last link adapted, the three 3 kg payloads as truths) from wrong guesses of the load. Distance of a guess from a truth, on the last link's pseudo-inertia: the affine-invariant distance `d = |log(P^-1/2 P* P^-1/2)|_F` and the log-det divergence `D(P* || P)`. A trial converges at the first round from which every round's RMS is within 10 % of the last round's. `inconsistent` counts the control ticks with a physically inconsistent estimate.\n\n",
+    );
+    let order = |v: &mut Vec<String>, x: &str| {
+        if !v.iter().any(|y| y == x) {
+            v.push(x.to_string());
+        }
+    };
+    let (mut guesses, mut payloads, mut laws) = (Vec::new(), Vec::new(), Vec::new());
+    for t in &trials {
+        order(&mut guesses, &t.guess);
+        order(&mut payloads, &t.payload);
+        order(&mut laws, &t.law);
+    }
+    let find = |g: &str, p: &str, l: &str| trials.iter().find(|t| t.guess == g && t.payload == p && t.law == l);
+    let round_of = |g: &str, p: &str, l: &str, r: u32| {
+        rounds.iter().find(|x| x.guess == g && x.payload == p && x.law == l && x.round == r).map(|x| x.rms_deg)
+    };
+    let n_rounds = rounds.iter().map(|r| r.round).max().unwrap_or(0);
+    let shown: Vec<u32> = [1, 2, 5].into_iter().filter(|&r| r < n_rounds).chain(std::iter::once(n_rounds)).collect();
+    let f = |x: Option<f64>| {
+        x.map_or("-".to_string(), |v| if v.is_finite() { format!("{v:.3}") } else { "diverged".into() })
+    };
+    // Distances.
+    s += "Distance of each guess from each truth (affine-invariant d / divergence D):\n\n| guess |";
+    for p in &payloads {
+        let _ = write!(s, " {p} |");
+    }
+    s += "\n|---|";
+    s += &"---|".repeat(payloads.len());
+    s += "\n";
+    for g in &guesses {
+        let _ = write!(s, "| {g} |");
+        for p in &payloads {
+            match trials.iter().find(|t| &t.guess == g && &t.payload == p) {
+                Some(t) => {
+                    let _ = write!(s, " {:.2} / {:.2} |", t.geodesic, t.divergence);
+                }
+                None => s += " - |",
+            }
+        }
+        s += "\n";
+    }
+    s += "\n";
+    for p in &payloads {
+        let _ = write!(s, "RMS per round (deg), {p}:\n\n| guess | law |");
+        for r in &shown {
+            let _ = write!(s, " round {r} |");
+        }
+        s += " converges at round | inconsistent |\n|---|---|";
+        s += &"---|".repeat(shown.len() + 2);
+        s += "\n";
+        for g in &guesses {
+            for l in &laws {
+                let Some(t) = find(g, p, l) else { continue };
+                let _ = write!(s, "| {g} | {l} |");
+                for &r in &shown {
+                    let _ = write!(s, " {} |", f(round_of(g, p, l, r)));
+                }
+                let conv = t.converge_round.map_or("-".to_string(), |c| c.to_string());
+                let _ = writeln!(s, " {conv} | {} |", t.inconsistent_ticks);
+            }
+        }
+        s += "\n";
+    }
+    // The paper's question.
+    if payloads.iter().any(|p| p == "Ellipsoid1") {
+        s += "Ellipsoid1, the case the paper found hardest for the direct natural law: for each guess, the scheme with the lowest RMS in each shown round, and each scheme's last-round RMS on Ellipsoid1 relative to its own on Sphere (1 = no harder than the sphere).\n\n| guess |";
+        for r in &shown {
+            let _ = write!(s, " best in round {r} |");
+        }
+        for l in &laws {
+            let _ = write!(s, " {l}: E1/Sphere |");
+        }
+        s += "\n|---|";
+        s += &"---|".repeat(shown.len() + laws.len());
+        s += "\n";
+        for g in &guesses {
+            let _ = write!(s, "| {g} |");
+            for &r in &shown {
+                let best = laws
+                    .iter()
+                    .filter_map(|l| round_of(g, "Ellipsoid1", l, r).filter(|v| v.is_finite()).map(|v| (l, v)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                match best {
+                    Some((l, v)) => {
+                        let _ = write!(s, " {l} ({v:.3}) |");
+                    }
+                    None => s += " - |",
+                }
+            }
+            for l in &laws {
+                let e1 = find(g, "Ellipsoid1", l).map(|t| t.rms_last);
+                let sp = find(g, "Sphere", l).map(|t| t.rms_last);
+                match (e1, sp) {
+                    (Some(a), Some(b)) if a.is_finite() && b.is_finite() && b > 0.0 => {
+                        let _ = write!(s, " {:.2} |", a / b);
+                    }
+                    _ => s += " - |",
+                }
+            }
+            s += "\n";
+        }
+        s += "\n";
+    }
+    Ok(s)
 }

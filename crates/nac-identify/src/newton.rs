@@ -50,8 +50,66 @@ pub struct NewtonResult {
     /// the exact starting value).
     pub history: Vec<f64>,
     /// Whether the tolerance was reached (otherwise the iteration limit was
-    /// hit or the line search could not decrease `J` to working precision).
+    /// hit, the line search could not decrease `J` to working precision, or
+    /// the Newton system at an iterate near the cone's boundary could not be
+    /// factored even after scaling: the last iterate is returned, and
+    /// `newton_decrement` is NaN).
     pub converged: bool,
+}
+
+/// Solves `hess d = -grad` in the affine-invariant frame of the current
+/// iterate. Per link, with `P = f(phi) = C C^T` (Cholesky) and an
+/// orthonormal basis `E_k` of the symmetric 4x4 matrices
+/// (`tr(E_j E_k) = delta_jk`), the columns `t_k = f^-1(C E_k C^T)` form the
+/// block-diagonal change of variables `d = T y`, in which the divergence's
+/// Hessian is exactly the identity, `T^T G(phi) T = 1`, because
+/// `tr(P^-1 C E_j C^T P^-1 C E_k C^T) = tr(E_j E_k)`. The system
+/// `(T^T hess T) y = -T^T grad` is then `T^T H_data T + gamma 1 (+ barrier)`,
+/// whose condition number no longer grows like that of `P^-2` near the
+/// cone's boundary (where the plain Hessian is too ill-conditioned to
+/// factor). The direction is the same Newton direction in exact arithmetic.
+/// `None` if the factorisation still fails or `x` is outside the cone.
+fn newton_direction(objective: &Objective, grad: &[f64], x: &[f64]) -> Result<Option<Vec<f64>>, IdentifyError> {
+    let dim = grad.len();
+    let mut t = Mat::<f64>::zeros(dim, dim);
+    for link in 0..dim / 10 {
+        let Some(chol) = nac_spd::Cholesky4::new(&nac_spd::pseudo_inertia(&block(x, link))) else {
+            return Ok(None);
+        };
+        let c = chol.l();
+        for (k, e) in symmetric_basis().iter().enumerate() {
+            let col = nac_spd::inertial_params(&(c * e * c.transpose()));
+            for r in 0..10 {
+                t[(10 * link + r, 10 * link + k)] = col[r];
+            }
+        }
+    }
+    let scaled = objective.scaled_hessian(x, &t)?;
+    let Ok(llt) = scaled.llt(faer::Side::Lower) else { return Ok(None) };
+    let rhs = t.transpose() * Mat::from_fn(dim, 1, |i, _| -grad[i]);
+    let y = llt.solve(rhs);
+    let d = &t * y;
+    let d: Vec<f64> = (0..dim).map(|i| d[(i, 0)]).collect();
+    Ok(d.iter().all(|v| v.is_finite()).then_some(d))
+}
+
+/// An orthonormal basis of the symmetric 4x4 matrices under `tr(A B)`:
+/// `e_i e_i^T`, and `(e_i e_j^T + e_j e_i^T) / sqrt 2` for `i < j`.
+fn symmetric_basis() -> [nac_spd::Mat4; 10] {
+    let mut out = [nac_spd::Mat4::zeros(); 10];
+    let mut k = 0;
+    for i in 0..4 {
+        for j in i..4 {
+            if i == j {
+                out[k][(i, i)] = 1.0;
+            } else {
+                out[k][(i, j)] = std::f64::consts::FRAC_1_SQRT_2;
+                out[k][(j, i)] = std::f64::consts::FRAC_1_SQRT_2;
+            }
+            k += 1;
+        }
+    }
+    out
 }
 
 /// Minimises `objective` from `start` (one `phi` per identified link, which
@@ -59,7 +117,8 @@ pub struct NewtonResult {
 ///
 /// # Errors
 /// [`IdentifyError::InvalidSetting`] if `start` is not feasible,
-/// [`IdentifyError::SingularHessian`] if the Newton system cannot be factored.
+/// [`IdentifyError::SingularHessian`] if the Newton system cannot be
+/// factored at the start (later, the iteration stops at the last iterate).
 pub fn solve(
     objective: &Objective,
     start: &[Vec10],
@@ -84,11 +143,15 @@ pub fn solve(
     let mut decrement;
     loop {
         objective.gradient(&x, &mut grad)?;
-        let hess = objective.hessian(&x)?;
-        let llt = hess.llt(faer::Side::Lower).map_err(|_| IdentifyError::SingularHessian { iteration: iterations })?;
-        let rhs = Mat::from_fn(dim, 1, |i, _| -grad[i]);
-        let d = llt.solve(&rhs);
-        let d: Vec<f64> = (0..dim).map(|i| d[(i, 0)]).collect();
+        let Some(d) = newton_direction(objective, &grad, &x)? else {
+            if iterations == 0 {
+                return Err(IdentifyError::SingularHessian { iteration: 0 });
+            }
+            // Past the first step every iterate has decreased J: stop at the
+            // last one, not converged (it is near the cone's boundary).
+            decrement = f64::NAN;
+            break;
+        };
         let slope: f64 = grad.iter().zip(&d).map(|(g, s)| g * s).sum();
         decrement = 0.5 * (-slope).max(0.0);
         if decrement <= stop {

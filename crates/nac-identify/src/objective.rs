@@ -315,6 +315,42 @@ impl Objective {
     }
 }
 
+impl Objective {
+    /// The Hessian in the variables `y` of `x + T y`, `T^T nabla^2 J(x) T`,
+    /// for the block-diagonal `T` of [`crate::newton`] whose columns satisfy
+    /// `T^T G(phi) T = 1` per link: assembled as `T^T H T + gamma 1` (plus
+    /// the barrier's `mu (T^T q)(T^T q)^T / (q . phi)^2`) without forming
+    /// `G(phi)`, whose entries grow like `P^-2` and lose all accuracy near
+    /// the cone's boundary.
+    ///
+    /// # Errors
+    /// [`IdentifyError::InvalidSetting`] if `x` is outside the domain.
+    pub(crate) fn scaled_hessian(&self, x: &[f64], t: &Mat<f64>) -> Result<Mat<f64>, IdentifyError> {
+        let mut out = t.transpose() * &self.h * t;
+        for i in 0..self.dim() {
+            out[(i, i)] += self.gamma;
+        }
+        if let Some((mu, q)) = &self.barrier {
+            for i in 0..self.links() {
+                let phi = block(x, i);
+                let s = q[i].dot(&phi);
+                if s <= 0.0 {
+                    return Err(outside());
+                }
+                // (T^T q)_k over the link's own 10 columns.
+                let tq: Vec<f64> =
+                    (0..10).map(|k| (0..10).map(|r| t[(10 * i + r, 10 * i + k)] * q[i][r]).sum()).collect();
+                for r in 0..10 {
+                    for c in 0..10 {
+                        out[(10 * i + r, 10 * i + c)] += mu * tq[r] * tq[c] / (s * s);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
 fn outside() -> IdentifyError {
     IdentifyError::InvalidSetting {
         what: "point of evaluation",

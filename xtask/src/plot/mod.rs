@@ -14,6 +14,7 @@
 //! | `gains` | `trials.csv`                                  | `gains.{png,svg}`                        |
 //! | `friction` | `trials.csv` (with the extra columns)      | `friction.{png,svg}`                     |
 //! | `friction-noise`, `-delay`, `-gains` | `trials.csv` (with the extra columns) | `<folder>.{png,svg}` |
+//! | `bad-prior` | its own `trials.csv`, `rounds.csv` | `bad_prior.{png,svg}` |
 //!
 //! The column layout of each file is described in `nac_experiments::results`, the one reader of the results (shared with the summary tables, so a figure and a table cannot disagree). Columns are
 //! found by header name, so extra columns are ignored. Every error names the
@@ -33,6 +34,7 @@
 //! registered once under the family name `sans-serif`, so no system font
 //! library is needed.
 
+mod bad_prior;
 mod common;
 mod fig1;
 mod fig2;
@@ -103,11 +105,13 @@ pub enum Experiment {
     FrictionDelay,
     /// Tracking error vs. the joint parameters' gain.
     FrictionGains,
+    /// Wrong payload guesses: direct, composite and indirect schemes.
+    BadPrior,
 }
 
 impl Experiment {
     /// All experiments, in the order [`plot_all`] renders them.
-    pub const ALL: [Experiment; 8] = [
+    pub const ALL: [Experiment; 9] = [
         Experiment::Fig1,
         Experiment::Fig2,
         Experiment::Fig3,
@@ -116,6 +120,7 @@ impl Experiment {
         Experiment::FrictionNoise,
         Experiment::FrictionDelay,
         Experiment::FrictionGains,
+        Experiment::BadPrior,
     ];
 
     /// The folder name under the output directory (`fig1`, ..., `gains`).
@@ -129,6 +134,7 @@ impl Experiment {
             Experiment::FrictionNoise => "friction-noise",
             Experiment::FrictionDelay => "friction-delay",
             Experiment::FrictionGains => "friction-gains",
+            Experiment::BadPrior => "bad-prior",
         }
     }
 }
@@ -163,6 +169,7 @@ pub fn plot_experiment(out_dir: &Path, experiment: Experiment) -> Result<Vec<Pat
         Experiment::FrictionNoise => friction::render_sweep(&dir, "noise"),
         Experiment::FrictionDelay => friction::render_sweep(&dir, "delay"),
         Experiment::FrictionGains => friction::render_sweep(&dir, "gains"),
+        Experiment::BadPrior => bad_prior::render(&dir),
     }
 }
 
@@ -185,7 +192,7 @@ pub const PLOT_HELP: &str = "\
 cargo xtask plot [--out DIR]
 
 Renders the figures (PNG and SVG) of every experiment folder found under DIR
-(fig1, fig2, fig3, gains) from its CSV files, and prints the files written.
+(fig1, fig2, fig3, gains, friction*, bad-prior) from its CSV files, and prints the files written.
 
 Options:
   --out DIR   output directory of the sweeps [default: target/nac under the

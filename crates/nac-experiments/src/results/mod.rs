@@ -7,7 +7,10 @@
 pub mod read;
 pub mod stats;
 
-pub use read::{ExtendedTrial, Round, Sample, Trial, read_extended_trials, read_rounds, read_timeseries, read_trials};
+pub use read::{
+    BadPriorRound, BadPriorRow, ExtendedTrial, Round, Sample, Trial, read_bad_prior_rounds, read_bad_prior_trials,
+    read_extended_trials, read_rounds, read_timeseries, read_trials,
+};
 pub use stats::{Summary, mean, percentile, percentile_of_sorted, std_dev, summarize};
 
 use std::path::PathBuf;

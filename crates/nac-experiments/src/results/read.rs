@@ -12,6 +12,8 @@
 //! | `trials.csv` of extended experiments, also | `joint_params, joint_inv_gamma, min_joint_param, saturated_frac, noise_deg, delay_ticks` |
 //! | `rounds.csv`     | `case, law, sigma, inv_gamma, draw, round, amplitude, rms_deg` |
 //! | `timeseries.csv` | `case, law, draw, t, rms_inst_deg` |
+//! | `bad-prior/trials.csv` | `guess, guess_geodesic, guess_divergence, payload, law, rms_first_round_deg, rms_last_round_deg, converge_round, inconsistent_ticks, diverged` |
+//! | `bad-prior/rounds.csv` | `guess, payload, law, round, rms_deg` |
 //!
 //! Validation: `sigma`, `inv_gamma` are finite and non-negative; `round` is a
 //! 1-based integer; `t` and `amplitude` are finite. In `trials.csv`, a row
@@ -227,6 +229,114 @@ pub fn read_rounds(path: &Path) -> Result<Vec<Round>, ResultsError> {
             draw: row.integer(draw)?,
             round: round_number,
             amplitude: row.finite(amplitude)?,
+            rms_deg,
+            line: row.line,
+        })
+    })
+}
+
+/// One row of the `bad-prior` experiment's `trials.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadPriorRow {
+    /// The guess.
+    pub guess: String,
+    /// Affine-invariant distance of the guess from the truth (last link).
+    pub geodesic: f64,
+    /// `D(P* || P_guess)`.
+    pub divergence: f64,
+    /// The true payload.
+    pub payload: String,
+    /// The scheme's name (`natural`, `composite-natural`, `indirect`, ...).
+    pub law: String,
+    /// RMS of the first round (deg).
+    pub rms_first: f64,
+    /// RMS of the last round (deg; NaN if diverged).
+    pub rms_last: f64,
+    /// The round of convergence (none if diverged).
+    pub converge_round: Option<u64>,
+    /// Control ticks with an inconsistent estimate.
+    pub inconsistent_ticks: u64,
+    /// Whether the trial diverged.
+    pub diverged: bool,
+    /// 1-based line of the row.
+    pub line: u64,
+}
+
+/// One row of the `bad-prior` experiment's `rounds.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BadPriorRound {
+    /// The guess.
+    pub guess: String,
+    /// The true payload.
+    pub payload: String,
+    /// The scheme's name.
+    pub law: String,
+    /// 1-based round.
+    pub round: u32,
+    /// RMS over the round (deg; may be non-finite).
+    pub rms_deg: f64,
+    /// 1-based line of the row.
+    pub line: u64,
+}
+
+/// Reads and validates the `bad-prior` `trials.csv`.
+pub fn read_bad_prior_trials(path: &Path) -> Result<Vec<BadPriorRow>, ResultsError> {
+    let mut table = Table::open(path)?;
+    let guess = table.column("guess")?;
+    let geodesic = table.column("guess_geodesic")?;
+    let divergence = table.column("guess_divergence")?;
+    let payload = table.column("payload")?;
+    let law = table.column("law")?;
+    let first = table.column("rms_first_round_deg")?;
+    let last = table.column("rms_last_round_deg")?;
+    let conv = table.column("converge_round")?;
+    let inconsistent = table.column("inconsistent_ticks")?;
+    let diverged = table.column("diverged")?;
+    table.rows(|row| {
+        let converge_round = if row.text(conv).is_empty() { None } else { Some(row.integer(conv)?) };
+        let rms_first = row.number(first)?;
+        let rms_last = row.number(last)?;
+        if rms_first < 0.0 || rms_last < 0.0 {
+            return Err(row.invalid(if rms_first < 0.0 { first } else { last }, "must not be negative"));
+        }
+        Ok(BadPriorRow {
+            guess: row.text(guess).to_owned(),
+            geodesic: row.non_negative(geodesic)?,
+            divergence: row.non_negative(divergence)?,
+            payload: row.text(payload).to_owned(),
+            law: row.text(law).to_owned(),
+            rms_first,
+            rms_last,
+            converge_round,
+            inconsistent_ticks: row.integer(inconsistent)?,
+            diverged: row.boolean(diverged)?,
+            line: row.line,
+        })
+    })
+}
+
+/// Reads and validates the `bad-prior` `rounds.csv`.
+pub fn read_bad_prior_rounds(path: &Path) -> Result<Vec<BadPriorRound>, ResultsError> {
+    let mut table = Table::open(path)?;
+    let guess = table.column("guess")?;
+    let payload = table.column("payload")?;
+    let law = table.column("law")?;
+    let round = table.column("round")?;
+    let rms = table.column("rms_deg")?;
+    table.rows(|row| {
+        let r = u32::try_from(row.integer(round)?)
+            .ok()
+            .filter(|&r| r >= 1)
+            .ok_or_else(|| row.invalid(round, "must be a 1-based round number"))?;
+        let rms_deg = row.number(rms)?;
+        if rms_deg < 0.0 {
+            return Err(row.invalid(rms, "must not be negative"));
+        }
+        Ok(BadPriorRound {
+            guess: row.text(guess).to_owned(),
+            payload: row.text(payload).to_owned(),
+            law: row.text(law).to_owned(),
+            round: r,
             rms_deg,
             line: row.line,
         })
