@@ -260,3 +260,35 @@ fn bad_experiments_get_clear_errors() {
     let e = Experiment::from_toml_file(&dir.join("nope.toml")).unwrap_err().to_string();
     assert!(e.contains("nope.toml"), "{e}");
 }
+
+#[test]
+fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count() {
+    let exp = paper::bad_prior();
+    let file = root().join("assets/experiments/bad-prior.toml");
+    let loaded = nac_experiments::BadPriorExperiment::from_toml_file(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded, exp, "assets/experiments/bad-prior.toml differs from the built-in; regenerate it");
+    // A small version: one guess, two payloads, a direct and an indirect scheme, one round.
+    let mut small = exp.clone();
+    small.rounds = 1;
+    small.guesses.truncate(1);
+    small.payloads.truncate(2);
+    small.laws = vec!["natural".into(), "composite-natural".into(), "indirect-current".into()];
+    let robot = nac_multibody::Model::from_urdf_file(root().join(&small.robot)).unwrap();
+    let mut texts = Vec::new();
+    let mut dirs = Vec::new();
+    for threads in [1, 2] {
+        let out = small.run(&robot, threads).unwrap();
+        let dir = tmp(&format!("bad-prior-{threads}"));
+        dirs.push(dir.clone());
+        let written = small.write(&robot, &out, &dir).unwrap();
+        texts.push((
+            std::fs::read_to_string(written.join("trials.csv")).unwrap(),
+            std::fs::read_to_string(written.join("rounds.csv")).unwrap(),
+        ));
+    }
+    assert_eq!(texts[0], texts[1]);
+    assert_eq!(texts[0].0.lines().count(), 1 + 2 * 3);
+    // The summary reads them back.
+    let md = nac_experiments::summary::bad_prior_section(&dirs[0]).unwrap();
+    assert!(md.contains("## bad-prior") && md.contains("indirect-current"), "{md}");
+}
