@@ -796,123 +796,6 @@ fn friction_section(out: &Path) -> Result<(String, Vec<Claim>), ExperimentError>
     Ok((s, friction_claims(&main, &gains, &all)))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn statistics() {
-        let s = stats(&[1.0, 2.0, 3.0, 10.0]);
-        assert_eq!((s.n, s.mean, s.median), (4, 4.0, 2.5));
-        assert!((s.std - ((9.0f64 + 4.0 + 1.0 + 36.0) / 3.0).sqrt()).abs() < 1e-12);
-        assert_eq!(stats(&[]).n, 0);
-        assert_eq!(stats(&[5.0]).std, 0.0);
-    }
-
-    fn row(law: &str, sigma: f64, rms: f64, frac: f64) -> TrialRow {
-        TrialRow {
-            case: String::new(),
-            law: crate::results::Law::from_key(law).unwrap(),
-            sigma,
-            inv_gamma: 1.0,
-            draw: 0,
-            rms_deg: rms,
-            rms_last_round_deg: rms,
-            frac_inconsistent: frac,
-            final_divergence: 1.0,
-            diverged: false,
-            redraws: 0,
-            line: 2,
-        }
-    }
-
-    #[test]
-    fn fig1_claims_follow_the_numbers() {
-        let good = vec![
-            row("no-adaptation", 0.1, 5.0, 0.0),
-            row("euclidean", 0.1, 2.0, 0.95),
-            row("const-pullback", 0.1, 0.3, 0.0),
-            row("natural", 0.1, 0.2, 0.0),
-        ];
-        let c = fig1_claims(&groups(&good));
-        assert_eq!(c.iter().map(|c| c.holds).collect::<Vec<_>>(), vec![Some(true), Some(true), Some(true), Some(true)]);
-        let bad = vec![
-            row("no-adaptation", 0.1, 5.0, 0.0),
-            row("euclidean", 0.1, 0.1, 0.5),
-            row("const-pullback", 0.1, 0.3, 0.01),
-            row("natural", 0.1, 0.4, 0.0),
-        ];
-        let c = fig1_claims(&groups(&bad));
-        assert_eq!(
-            c.iter().map(|c| c.holds).collect::<Vec<_>>(),
-            vec![Some(false), Some(false), Some(false), Some(false)]
-        );
-    }
-
-    #[test]
-    fn robot_claims_follow_the_numbers() {
-        let mut rows = Vec::new();
-        for (sigma, eu) in [(0.1, 1.0), (0.4, 3.0)] {
-            rows.push(row("euclidean", sigma, eu, 0.95));
-            rows.push(row("const-pullback", sigma, 0.5, 0.0));
-            rows.push(row("natural", sigma, 0.4, 0.0));
-        }
-        let r = robot_claims("arm", &groups(&rows));
-        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(true); 3]);
-        assert!(r.claims[0].1.contains("2.00 (sigma 0.1) to 6.00 (sigma 0.4)"), "{}", r.claims[0].1);
-        assert_eq!(r.draws, 1);
-        // Euclidean below Const. pullback at one sigma, mostly consistent,
-        // and one Natural trial inconsistent for 1 % of its time.
-        rows[0] = row("euclidean", 0.1, 0.45, 0.2);
-        rows[2] = row("natural", 0.1, 0.4, 0.01);
-        let r = robot_claims("arm", &groups(&rows));
-        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(false); 3]);
-        assert!(r.claims[0].1.contains("fails at sigma 0.1"), "{}", r.claims[0].1);
-        assert!(r.claims[2].1.contains("1.000 %"), "{}", r.claims[2].1);
-        let table = robots_table(&[r]);
-        assert_eq!(table.lines().count(), 3);
-        assert!(table.contains("| arm | 1 | **does not hold**"), "{table}");
-    }
-
-    fn friction_row(law: &str, mode: &str, sigma: f64, case: &str, rms: f64, min: Option<f64>) -> FrictionRow {
-        FrictionRow {
-            trial: TrialRow { case: case.into(), ..row(law, sigma, rms, 0.0) },
-            joint_params: mode.into(),
-            joint_inv_gamma: 1.0,
-            min_joint_param: min,
-            saturated_frac: 0.0,
-            noise_deg: 0.0,
-            delay_ticks: 0,
-        }
-    }
-
-    #[test]
-    fn friction_claims_follow_the_numbers() {
-        let mut rows = Vec::new();
-        let laws = [
-            ("euclidean", 3.0, 5.0),
-            ("const-pullback", 4.0, 20.0),
-            ("natural", 2.0, 15.0),
-            ("natural-retraction", 2.1, 16.0),
-        ];
-        for (law, a, n) in laws {
-            rows.push(friction_row(law, "adapted", 0.1, "", a, Some(if law == "euclidean" { -0.1 } else { 0.01 })));
-            rows.push(friction_row(law, "none", 0.1, "", n, None));
-        }
-        let gains = vec![
-            friction_row("euclidean", "adapted", 0.1, "joint gain x1", 3.0, Some(0.01)),
-            friction_row("euclidean", "adapted", 0.1, "joint gain x100", 1.0, Some(0.01)),
-            friction_row("natural", "adapted", 0.1, "joint gain x1", 2.0, Some(0.01)),
-            friction_row("natural", "adapted", 0.1, "joint gain x100", 1.9, Some(0.01)),
-        ];
-        let c = friction_claims(&friction_groups(&rows), &friction_groups(&gains), &rows);
-        let verdicts: Vec<Option<bool>> = c.iter().map(|c| c.holds).collect();
-        // Adapted: natural best; none: natural not best; positivity; one gain.
-        assert_eq!(verdicts, vec![Some(true), Some(false), Some(true), Some(true)], "{c:?}");
-        assert!(c[3].evidence.contains("natural: 2.00 at x1, best 1.90 at x100"), "{}", c[3].evidence);
-    }
-}
-
 /// The `bad-prior` section: the guesses' distances, the RMS per round of
 /// every scheme, convergence and consistency, and the Ellipsoid1 comparison.
 /// Empty if the experiment has not been run.
@@ -1034,4 +917,121 @@ pub fn bad_prior_section(out: &Path) -> Result<String, ExperimentError> {
         s += "\n";
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statistics() {
+        let s = stats(&[1.0, 2.0, 3.0, 10.0]);
+        assert_eq!((s.n, s.mean, s.median), (4, 4.0, 2.5));
+        assert!((s.std - ((9.0f64 + 4.0 + 1.0 + 36.0) / 3.0).sqrt()).abs() < 1e-12);
+        assert_eq!(stats(&[]).n, 0);
+        assert_eq!(stats(&[5.0]).std, 0.0);
+    }
+
+    fn row(law: &str, sigma: f64, rms: f64, frac: f64) -> TrialRow {
+        TrialRow {
+            case: String::new(),
+            law: crate::results::Law::from_key(law).unwrap(),
+            sigma,
+            inv_gamma: 1.0,
+            draw: 0,
+            rms_deg: rms,
+            rms_last_round_deg: rms,
+            frac_inconsistent: frac,
+            final_divergence: 1.0,
+            diverged: false,
+            redraws: 0,
+            line: 2,
+        }
+    }
+
+    #[test]
+    fn fig1_claims_follow_the_numbers() {
+        let good = vec![
+            row("no-adaptation", 0.1, 5.0, 0.0),
+            row("euclidean", 0.1, 2.0, 0.95),
+            row("const-pullback", 0.1, 0.3, 0.0),
+            row("natural", 0.1, 0.2, 0.0),
+        ];
+        let c = fig1_claims(&groups(&good));
+        assert_eq!(c.iter().map(|c| c.holds).collect::<Vec<_>>(), vec![Some(true), Some(true), Some(true), Some(true)]);
+        let bad = vec![
+            row("no-adaptation", 0.1, 5.0, 0.0),
+            row("euclidean", 0.1, 0.1, 0.5),
+            row("const-pullback", 0.1, 0.3, 0.01),
+            row("natural", 0.1, 0.4, 0.0),
+        ];
+        let c = fig1_claims(&groups(&bad));
+        assert_eq!(
+            c.iter().map(|c| c.holds).collect::<Vec<_>>(),
+            vec![Some(false), Some(false), Some(false), Some(false)]
+        );
+    }
+
+    #[test]
+    fn robot_claims_follow_the_numbers() {
+        let mut rows = Vec::new();
+        for (sigma, eu) in [(0.1, 1.0), (0.4, 3.0)] {
+            rows.push(row("euclidean", sigma, eu, 0.95));
+            rows.push(row("const-pullback", sigma, 0.5, 0.0));
+            rows.push(row("natural", sigma, 0.4, 0.0));
+        }
+        let r = robot_claims("arm", &groups(&rows));
+        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(true); 3]);
+        assert!(r.claims[0].1.contains("2.00 (sigma 0.1) to 6.00 (sigma 0.4)"), "{}", r.claims[0].1);
+        assert_eq!(r.draws, 1);
+        // Euclidean below Const. pullback at one sigma, mostly consistent,
+        // and one Natural trial inconsistent for 1 % of its time.
+        rows[0] = row("euclidean", 0.1, 0.45, 0.2);
+        rows[2] = row("natural", 0.1, 0.4, 0.01);
+        let r = robot_claims("arm", &groups(&rows));
+        assert_eq!(r.claims.iter().map(|c| c.0).collect::<Vec<_>>(), vec![Some(false); 3]);
+        assert!(r.claims[0].1.contains("fails at sigma 0.1"), "{}", r.claims[0].1);
+        assert!(r.claims[2].1.contains("1.000 %"), "{}", r.claims[2].1);
+        let table = robots_table(&[r]);
+        assert_eq!(table.lines().count(), 3);
+        assert!(table.contains("| arm | 1 | **does not hold**"), "{table}");
+    }
+
+    fn friction_row(law: &str, mode: &str, sigma: f64, case: &str, rms: f64, min: Option<f64>) -> FrictionRow {
+        FrictionRow {
+            trial: TrialRow { case: case.into(), ..row(law, sigma, rms, 0.0) },
+            joint_params: mode.into(),
+            joint_inv_gamma: 1.0,
+            min_joint_param: min,
+            saturated_frac: 0.0,
+            noise_deg: 0.0,
+            delay_ticks: 0,
+        }
+    }
+
+    #[test]
+    fn friction_claims_follow_the_numbers() {
+        let mut rows = Vec::new();
+        let laws = [
+            ("euclidean", 3.0, 5.0),
+            ("const-pullback", 4.0, 20.0),
+            ("natural", 2.0, 15.0),
+            ("natural-retraction", 2.1, 16.0),
+        ];
+        for (law, a, n) in laws {
+            rows.push(friction_row(law, "adapted", 0.1, "", a, Some(if law == "euclidean" { -0.1 } else { 0.01 })));
+            rows.push(friction_row(law, "none", 0.1, "", n, None));
+        }
+        let gains = vec![
+            friction_row("euclidean", "adapted", 0.1, "joint gain x1", 3.0, Some(0.01)),
+            friction_row("euclidean", "adapted", 0.1, "joint gain x100", 1.0, Some(0.01)),
+            friction_row("natural", "adapted", 0.1, "joint gain x1", 2.0, Some(0.01)),
+            friction_row("natural", "adapted", 0.1, "joint gain x100", 1.9, Some(0.01)),
+        ];
+        let c = friction_claims(&friction_groups(&rows), &friction_groups(&gains), &rows);
+        let verdicts: Vec<Option<bool>> = c.iter().map(|c| c.holds).collect();
+        // Adapted: natural best; none: natural not best; positivity; one gain.
+        assert_eq!(verdicts, vec![Some(true), Some(false), Some(true), Some(true)], "{c:?}");
+        assert!(c[3].evidence.contains("natural: 2.00 at x1, best 1.90 at x100"), "{}", c[3].evidence);
+    }
 }
