@@ -588,3 +588,56 @@ fn plot_subcommand_parses_its_arguments() {
     let message = xtask::plot::run_plot(&[format!("--out={}", empty.display())]).unwrap_err();
     assert!(message.contains("nothing to plot"), "{message}");
 }
+
+/// A small `bad-prior` folder: two guesses, two payloads, three schemes,
+/// four rounds (one trial diverged).
+fn write_bad_prior(dir: &Path) {
+    let d = dir.join("bad-prior");
+    fs::create_dir_all(&d).unwrap();
+    let mut trials = String::from(nac_experiments::bad_prior::BAD_PRIOR_TRIALS_HEADER);
+    trials.push('\n');
+    let mut rounds = String::from(nac_experiments::bad_prior::BAD_PRIOR_ROUNDS_HEADER);
+    rounds.push('\n');
+    for (g, guess) in ["paper", "far"].iter().enumerate() {
+        for (p, payload) in ["Sphere", "Ellipsoid1"].iter().enumerate() {
+            for (l, law) in ["natural", "composite-natural", "indirect-initial"].iter().enumerate() {
+                let diverged = g == 1 && l == 0;
+                let rms: Vec<f64> =
+                    (1..=4).map(|r| (5.0 + 3.0 * g as f64 + p as f64) / f64::from(r * r) / (1.0 + l as f64)).collect();
+                let last = if diverged { f64::NAN } else { rms[3] };
+                let conv = if diverged { String::new() } else { "3".into() };
+                writeln!(
+                    trials,
+                    "{guess},{},{},{payload},{law},4,{},{last},{},{conv},0,1.0,{diverged},0,0,0",
+                    1.0 + 3.0 * g as f64 + p as f64,
+                    2.0 + g as f64,
+                    rms[0],
+                    rms[0]
+                )
+                .unwrap();
+                for (r, v) in rms.iter().enumerate() {
+                    let v = if diverged && r > 0 { f64::NAN } else { *v };
+                    writeln!(rounds, "{guess},{payload},{law},{},{v}", r + 1).unwrap();
+                }
+            }
+        }
+    }
+    fs::write(d.join("trials.csv"), trials).unwrap();
+    fs::write(d.join("rounds.csv"), rounds).unwrap();
+}
+
+#[test]
+fn renders_bad_prior_and_names_bad_rows() {
+    let dir = scratch("bad-prior");
+    write_bad_prior(&dir);
+    let written = plot_all(&dir).unwrap();
+    assert_eq!(written, vec![dir.join("bad-prior/bad_prior.png"), dir.join("bad-prior/bad_prior.svg")]);
+    check_png(&written[0]);
+    check_svg(&written[1], &["natural", "composite-natural", "indirect-initial", "Sphere", "Ellipsoid1", "far"]);
+    // A negative RMS is refused, naming the file, line and column.
+    let path = dir.join("bad-prior/rounds.csv");
+    let text = fs::read_to_string(&path).unwrap().replacen(",natural,2,", ",natural,2,-", 1);
+    fs::write(&path, text).unwrap();
+    let e = plot_all(&dir).unwrap_err().to_string();
+    assert!(e.contains("rounds.csv line 3") && e.contains("rms_deg"), "{e}");
+}

@@ -29,6 +29,18 @@
 //! solve allocates (the Newton iteration's vectors and Hessian, a few
 //! `p x p` matrices), once per update period.
 //!
+//! # Solver
+//! Each solve is a short path-following in the divergence weight: Newton
+//! solves ([`nac_identify::identify_from_statistics`]) at
+//! `gamma 10^3, 10^2, 10, gamma`, each warm-started at the previous result,
+//! the first at the current estimate. At a small `gamma` alone, an estimate
+//! that an early, barely exciting window pulled close to the cone's
+//! boundary stayed there (Newton steps along the boundary are tiny); the
+//! larger weights of the first stages keep the iterates away from it, as
+//! the central path of an interior-point method does. A stage that stops at
+//! its iteration limit still passes on a point that decreased its objective
+//! ([`Indirect::unconverged`] counts such solves).
+//!
 //! # Properties
 //! Every estimate is a Newton iterate of a problem whose log-det term is a
 //! barrier of the cone, so every estimate is physically consistent. The
