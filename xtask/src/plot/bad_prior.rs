@@ -82,14 +82,14 @@ impl Figure for BadPriorFigure {
             .collect();
         if self.far != self.near {
             legend.push(LegendEntry {
-                label: format!("dashed: guess `{}`", self.far),
+                label: format!("dashed: guess '{}'", self.far),
                 color: RGBColor(60, 60, 60),
                 sample: Sample::Dashed,
             });
         }
         let caption = [
             format!(
-                "Top: RMS per round from the guess `{}` (solid) and `{}` (dashed). Bottom: last round's RMS against the affine-invariant distance of each guess from the truth (last link).",
+                "Top: RMS per round from the guess '{}' (solid) and '{}' (dashed). Bottom: last round's RMS against the affine-invariant distance of each guess from the truth (last link).",
                 self.near, self.far
             ),
             "Last link adapted; 3 kg payloads of Fig. 3; diverged trials are left out.".to_string(),
