@@ -109,8 +109,9 @@ pub enum ControlError {
     /// The Lyapunov equation of computed-torque control has no usable solution.
     #[error("the Lyapunov equation A^T P + P A = -Q has no symmetric positive-definite solution: {0}")]
     Lyapunov(String),
-    /// The indirect scheme's identification could not be set up (the
-    /// periodic solves never fail the tick; see `Indirect`).
+    /// The indirect scheme's identification could not be set up, or its
+    /// statistics refused a sample (the periodic solves themselves never
+    /// fail the tick; see `Indirect`).
     #[error("indirect scheme: {0}")]
     Identify(#[from] nac_identify::IdentifyError),
 }

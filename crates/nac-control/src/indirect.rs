@@ -295,8 +295,9 @@ impl Indirect {
     /// `adaptation`'s link state).
     ///
     /// # Errors
-    /// [`ControlError::Dynamics`] for wrong lengths, [`ControlError::Identify`]
-    /// for a non-finite sample.
+    /// [`ControlError::Dynamics`] for wrong lengths,
+    /// [`ControlError::NonFinite`] for a non-finite filtered sample (the
+    /// statistics are left unchanged; the filter has taken the sample).
     pub(crate) fn tick(
         &mut self,
         estimate: &mut Model,
@@ -332,6 +333,11 @@ impl Indirect {
                     let src = &w[(10 * b + c) * n..(10 * b + c + 1) * n];
                     self.a[(10 * k + c) * n..(10 * k + c + 1) * n].copy_from_slice(src);
                 }
+            }
+            // Refuse a non-finite sample before the statistics change, so
+            // they stay as they were.
+            if !self.a.iter().chain(&self.y).all(|x| x.is_finite()) {
+                return Err(ControlError::NonFinite("filtered sample of the indirect scheme"));
             }
             self.stats.forget(self.beta)?;
             self.stats.add(&self.a, &self.y, 1.0)?;

@@ -305,6 +305,15 @@ impl BadPriorExperiment {
             return Err(self.invalid("indirect `max_iterations` must be at least 1"));
         }
         self.indirect_settings()?;
+        // The same rule as `Indirect::new`, checked here so that a bad value
+        // is refused before any trial runs.
+        let ratio = i.update_period * self.sim.control_rate;
+        if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(self.invalid(format!(
+                "indirect `update_period` {} s must be a whole number (>= 1) of control periods (1/{} s)",
+                i.update_period, self.sim.control_rate
+            )));
+        }
         if self.payloads.is_empty() {
             return Err(self.invalid("`payloads` is empty"));
         }
@@ -344,13 +353,28 @@ impl BadPriorExperiment {
     /// The true model and the initial estimate of guess `g` and payload `p`.
     ///
     /// # Errors
-    /// [`ExperimentError::Invalid`] if a load cannot be attached.
+    /// [`ExperimentError::Invalid`] if a load cannot be attached, or if
+    /// `frame` is not on the last link (the one link this experiment
+    /// adapts, so a load elsewhere would be one the law cannot learn).
     pub fn models(&self, robot: &Model, g: usize, p: usize) -> Result<(Model, Model), ExperimentError> {
+        let Some(last) = robot.nv().checked_sub(1) else {
+            return Err(self.invalid(format!("robot `{}` has no moving joint", robot.name())));
+        };
         let attach = |spec: &PayloadSpec| {
             let mut m = robot.clone();
-            spec.to_payload(&self.frame)
+            let body = spec
+                .to_payload(&self.frame)
                 .attach_to(&mut m)
                 .map_err(|e| self.invalid(format!("payload `{}`: {e}", spec.name)))?;
+            if body != last {
+                return Err(self.invalid(format!(
+                    "frame `{}` is on body `{}`, but `{}` adapts only the last link, `{}`",
+                    self.frame,
+                    robot.body_name(body),
+                    self.name,
+                    robot.body_name(last)
+                )));
+            }
             Ok::<Model, ExperimentError>(m)
         };
         Ok((attach(&self.payloads[p])?, attach(&self.guesses[g])?))
@@ -408,8 +432,9 @@ impl BadPriorExperiment {
         let reference = Reference::Rounds { period: self.period, amplitudes: vec![self.amplitude; self.rounds] };
         let mut plant = Plant::new(truth, config.integrator);
         let outcome = simulate(&mut plant, &mut controller, &reference, &config).map_err(|e| fail(e.to_string()))?;
-        let ticks = (self.rounds as f64 * self.period * config.control_rate).round();
-        let inconsistent_ticks = (outcome.metrics.frac_inconsistent * ticks).round() as usize;
+        // `frac_inconsistent` is over the ticks the run reached (fewer than
+        // the nominal count if it diverged).
+        let inconsistent_ticks = (outcome.metrics.frac_inconsistent * outcome.metrics.ticks as f64).round() as usize;
         let solves = controller.indirect().map_or((0, 0, 0), |i| (i.solves(), i.failures(), i.unconverged()));
         Ok(BadPriorOutput { trial: trial.clone(), outcome, inconsistent_ticks, solves })
     }
@@ -543,6 +568,15 @@ mod tests {
         check(&|x| x.indirect.prior = "latest".into(), "latest");
         check(&|x| x.guesses.clear(), "guesses");
         check(&|x| x.guesses[0].mass = -1.0, &e.guesses[0].name);
+        check(&|x| x.indirect.update_period = 0.0105, "0.0105");
+        // A load on a link the experiment does not adapt is refused by name.
+        let robot =
+            Model::from_urdf_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(crate::paper::WAM_URDF))
+                .unwrap();
+        let mut x = e.clone();
+        x.frame = robot.body_name(2).to_string();
+        let m = x.models(&robot, 0, 0).unwrap_err().to_string();
+        assert!(m.contains(robot.body_name(2)) && m.contains(robot.body_name(robot.nv() - 1)), "{m}");
         // The TOML round trip.
         let back: BadPriorExperiment = toml::from_str(&e.to_toml()).unwrap();
         assert_eq!(back, e);

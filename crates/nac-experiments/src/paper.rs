@@ -337,8 +337,8 @@ pub fn bad_prior() -> crate::BadPriorExperiment {
     }
 }
 
-/// The reduced `bad-prior` for `--quick`: the paper's guess and the
-/// farthest one, 3 rounds.
+/// The reduced `bad-prior` for `--quick`: the first guess (the paper's) and
+/// the last one listed (`misplaced` in the bundled file), 3 rounds.
 pub fn quick_bad_prior(mut e: crate::BadPriorExperiment) -> crate::BadPriorExperiment {
     e.rounds = e.rounds.min(3);
     if e.guesses.len() > 2 {

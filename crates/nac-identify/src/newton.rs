@@ -1,7 +1,8 @@
 //! Damped Newton's method on the convex identification problem.
 //!
 //! From the prior `x_0` (feasible by assumption), each iteration solves
-//! `nabla^2 J(x) d = -nabla J(x)` by Cholesky (faer), whose success also
+//! `nabla^2 J(x) d = -nabla J(x)` by Cholesky (faer), in the iterate's
+//! affine-invariant frame (`newton_direction`), whose success also
 //! certifies that the Hessian is positive-definite, computes the Newton
 //! decrement `lambda^2 = -nabla J . d`, and stops when `lambda^2 / 2` (an
 //! estimate of `J(x) - J*` for a self-concordant function, the optimality

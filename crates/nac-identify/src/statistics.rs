@@ -150,7 +150,7 @@ impl Statistics {
         let cols = self.cols;
         for c in 0..cols {
             let ac = &a[c * rows..(c + 1) * rows];
-            // S_AA is symmetric: fill the lower triangle, mirror below.
+            // S_AA is symmetric: fill the lower triangle, then mirror it above.
             for r in c..cols {
                 let ar = &a[r * rows..(r + 1) * rows];
                 let x: f64 = ac.iter().zip(ar).map(|(p, q)| p * q).sum();
