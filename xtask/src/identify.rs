@@ -159,13 +159,20 @@ pub fn run_identify(args: &[String]) -> Result<(), String> {
             ""
         }
     );
+    // A NaN decrement means the last Newton system could not be factored
+    // (an iterate next to the cone's boundary): say so instead of printing NaN.
+    let decrement = if id.newton.newton_decrement.is_nan() {
+        "not available (the Newton system at the last iterate could not be factored; the iterate is returned unconverged)".to_string()
+    } else {
+        format!("{:.3e}", id.newton.newton_decrement)
+    };
     let _ = writeln!(
         r,
-        "Newton: {} iterations, converged: {}, |grad J| = {:.3e}, lambda^2/2 = {:.3e}, J = {:.6e} (data {:.6e}, divergence {:.6e}); {:.3} s.\n",
+        "Newton: {} iterations, converged: {}, |grad J| = {:.3e}, lambda^2/2 = {}, J = {:.6e} (data {:.6e}, divergence {:.6e}); {:.3} s.\n",
         id.newton.iterations,
         id.newton.converged,
         id.newton.gradient_norm,
-        id.newton.newton_decrement,
+        decrement,
         id.objective.total,
         id.objective.data,
         id.objective.divergence,
@@ -202,9 +209,10 @@ pub fn run_identify(args: &[String]) -> Result<(), String> {
     );
     write("report.md", r)?;
     println!(
-        "identified {} links in {} Newton iterations ({:.3} s): relative fit {:.3e}; wrote {}",
+        "identified {} links in {} Newton iterations{} ({:.3} s): relative fit {:.3e}; wrote {}",
         n,
         id.newton.iterations,
+        if id.newton.converged { "" } else { ", NOT converged (see report.md)" },
         elapsed,
         id.fit_relative,
         a.out.display()
