@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::PlotError;
 use super::common::{
-    BandPoint, Drawn, Figure, Fonts, LegendEntry, Marker, Sample, bold, draw_band_series, draw_line, draw_mesh, err,
-    frame, labels_for_height, lin_axis, linear_ticks, log_axis, log_bounds, save,
+    BandPoint, Drawn, Figure, Fonts, LegendEntry, Marker, Sample, draw_band_series, draw_line, draw_mesh, err, frame,
+    labels_for_height, lin_axis, linear_ticks, log_axis, log_bounds, panel_header, panel_letter, save,
 };
 use nac_experiments::results::{BadPriorRound, BadPriorRow, read_bad_prior_rounds, read_bad_prior_trials};
 
@@ -97,17 +96,7 @@ impl Figure for BadPriorFigure {
         let body = frame(root, fonts, "Bad prior: direct, composite and indirect schemes", &legend, &caption)?;
         let panels = body.split_evenly((1, self.payloads.len().max(1)));
         for (i, (payload, area)) in self.payloads.iter().zip(&panels).enumerate() {
-            let letter = char::from(b'a' + (i % 26) as u8);
-            let header_h = (fonts.axis * 1.5) as u32;
-            let (header, rest) = area.split_vertically(header_h);
-            let w = header.dim_in_pixel().0 as i32;
-            header
-                .draw_text(
-                    &format!("({letter}) {payload}"),
-                    &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
-                    (w / 2 + 40, header_h as i32 / 2),
-                )
-                .map_err(err)?;
+            let rest = panel_header(area, fonts, &format!("({}) {payload}", panel_letter(i)), 40)?;
             let h = rest.dim_in_pixel().1;
             let (top, bottom) = rest.split_vertically(h * 55 / 100);
             self.draw_rounds(&top, payload, fonts)?;

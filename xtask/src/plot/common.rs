@@ -278,6 +278,33 @@ pub(crate) fn frame<DB: DrawingBackend>(
     Ok(body)
 }
 
+/// The letter of panel `index`: `a`, `b`, ... (wrapping after `z`).
+pub(crate) fn panel_letter(index: usize) -> char {
+    char::from(b'a' + (index % 26) as u8)
+}
+
+/// Draws a panel's header `text` in bold at the top of `area`, centred
+/// `x_offset` pixels right of the middle (over the plot, not the y labels),
+/// and returns the area below it.
+pub(crate) fn panel_header<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    fonts: Fonts,
+    text: &str,
+    x_offset: i32,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let header_h = (fonts.axis * 1.5) as u32;
+    let (header, rest) = area.split_vertically(header_h);
+    let w = header.dim_in_pixel().0 as i32;
+    header
+        .draw_text(
+            text,
+            &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
+            (w / 2 + x_offset, header_h as i32 / 2),
+        )
+        .map_err(err)?;
+    Ok(rest)
+}
+
 /// Splits `text` at spaces (not at no-break spaces) into lines no wider than `max_width` pixels.
 fn wrap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

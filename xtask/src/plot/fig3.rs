@@ -9,12 +9,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    Drawn, Figure, Fonts, LegendEntry, MARKER_PX, bold, clamp_y, decimate, draw_band_series, draw_line, draw_marks,
+    Drawn, Figure, Fonts, LegendEntry, MARKER_PX, clamp_y, decimate, draw_band_series, draw_line, draw_marks,
     draw_mesh, err, expect_single, frame, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
-    log_bounds, log_bounds_px, mark_rows, marks_height, marks_legend, nice_floor, save,
+    log_bounds, log_bounds_px, mark_rows, marks_height, marks_legend, nice_floor, panel_header, panel_letter, save,
 };
 use super::fig2::{RoundSeries, diverged_trials, round_marks, round_points, round_series, round_ticks};
 use super::{Law, PlotError};
@@ -138,17 +137,7 @@ impl Figure for Fig3 {
             frame(root, fonts, "Fig. 3: adaptation of an unknown payload on the last link", &self.legend(), &caption)?;
         let panels = body.split_evenly((1, self.columns.len().max(1)));
         for (i, (column, area)) in self.columns.iter().zip(&panels).enumerate() {
-            let letter = char::from(b'a' + (i % 26) as u8);
-            let header_h = (fonts.axis * 1.5) as u32;
-            let (header, rest) = area.split_vertically(header_h);
-            let w = header.dim_in_pixel().0 as i32;
-            header
-                .draw_text(
-                    &format!("({letter}) {}", column.case),
-                    &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
-                    (w / 2 + 40, header_h as i32 / 2),
-                )
-                .map_err(err)?;
+            let rest = panel_header(area, fonts, &format!("({}) {}", panel_letter(i), column.case), 40)?;
             let h = rest.dim_in_pixel().1;
             let (top, bottom) = rest.split_vertically(h * 46 / 100);
             let y_desc = if self.several_draws { "Mean RMS [deg]" } else { "RMS per round [deg]" };

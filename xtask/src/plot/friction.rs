@@ -18,12 +18,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    Axis, BandPoint, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, bold, draw_band_runs, draw_marks, draw_mesh,
-    err, fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis,
-    log_bounds_px, mark_rows, marks_height, marks_legend, named_axis, save,
+    Axis, BandPoint, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, draw_band_runs, draw_marks, draw_mesh, err,
+    fmt_value, frame, key, labels_for_height, law_color, law_marker, lin_axis, linear_ticks, log_axis, log_bounds_px,
+    mark_rows, marks_height, marks_legend, named_axis, panel_header, save,
 };
 use super::{Law, PlotError};
 use nac_experiments::results::{ExtendedTrial, read_extended_trials};
@@ -241,16 +240,7 @@ impl Figure for SeriesFigure {
 
 impl SeriesFigure {
     fn draw_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, panel: &Panel, fonts: Fonts) -> Drawn {
-        let header_h = (fonts.axis * 1.5) as u32;
-        let (header, rest) = area.split_vertically(header_h);
-        let w = header.dim_in_pixel().0 as i32;
-        header
-            .draw_text(
-                &panel.title,
-                &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
-                (w / 2 + 50, header_h as i32 / 2),
-            )
-            .map_err(err)?;
+        let rest = panel_header(area, fonts, &panel.title, 50)?;
         let values: Vec<f64> = panel
             .laws
             .iter()

@@ -6,12 +6,11 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::common::{
-    BandPoint, Chart, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, Sample, bold, draw_band_runs, draw_marks,
+    BandPoint, Chart, Drawn, Figure, Fonts, LegendEntry, MARKER_PX, Mark, Sample, draw_band_runs, draw_marks,
     draw_mesh, err, expect_single, fmt_value, frame, key, labels_for_height, law_color, law_marker, log_axis,
-    log_bounds_px, mark_rows, marks_height, marks_legend, nice_ceil, nice_floor, save,
+    log_bounds_px, mark_rows, marks_height, marks_legend, nice_ceil, nice_floor, panel_header, save,
 };
 use super::{Law, PlotError};
 use nac_experiments::results::{Summary, summarize};
@@ -162,16 +161,7 @@ impl Figure for Gains {
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel, fonts: Fonts, x: (f64, f64)) -> Drawn {
-    let header_h = (fonts.axis * 1.5) as u32;
-    let (header, rest) = area.split_vertically(header_h);
-    let w = header.dim_in_pixel().0 as i32;
-    header
-        .draw_text(
-            &format!("σ = {}", fmt_value(panel.sigma)),
-            &bold(fonts.axis).pos(Pos::new(HPos::Center, VPos::Center)),
-            (w / 2 + 50, header_h as i32 / 2),
-        )
-        .map_err(err)?;
+    let rest = panel_header(area, fonts, &format!("σ = {}", fmt_value(panel.sigma)), 50)?;
     let values: Vec<f64> = panel
         .laws
         .iter()
