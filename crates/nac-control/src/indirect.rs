@@ -120,6 +120,48 @@ impl Default for IndirectSettings {
     }
 }
 
+impl IndirectSettings {
+    /// Checks the settings that do not depend on the model, and returns the
+    /// number of control periods `dt` between solves.
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidSetting`] for a window, update period or gain
+    /// that is not finite and positive, no Newton iteration, or an update
+    /// period that is not a whole number (>= 1) of control periods.
+    pub fn ticks_per_update(&self, dt: f64) -> Result<usize, ControlError> {
+        let s = *self;
+        for (what, x) in [("indirect window", s.window), ("indirect update period", s.update_period)] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ControlError::InvalidSetting { what, value: x, why: "must be finite and positive" });
+            }
+        }
+        if !(s.gamma.is_finite() && s.gamma > 0.0) {
+            return Err(ControlError::InvalidSetting {
+                what: "indirect divergence weight gamma",
+                value: s.gamma,
+                why: "must be finite and positive",
+            });
+        }
+        if s.max_iterations == 0 {
+            return Err(ControlError::InvalidSetting {
+                what: "indirect Newton iterations",
+                value: 0.0,
+                why: "must be at least 1",
+            });
+        }
+        let ratio = s.update_period / dt;
+        let ticks = ratio.round();
+        if ticks < 1.0 || (ratio - ticks).abs() > 1e-9 * ratio {
+            return Err(ControlError::InvalidSetting {
+                what: "indirect update period",
+                value: s.update_period,
+                why: "must be a whole number (>= 1) of control periods",
+            });
+        }
+        Ok(ticks as usize)
+    }
+}
+
 /// The state of the indirect scheme: the filter, the statistics of the
 /// adapted links' columns, and the buffers of one tick (allocated once).
 #[derive(Clone, Debug)]
@@ -172,34 +214,7 @@ impl Indirect {
         joints: Option<SignFunction>,
     ) -> Result<Self, ControlError> {
         let s = settings;
-        for (what, x) in [("indirect window", s.window), ("indirect update period", s.update_period)] {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(ControlError::InvalidSetting { what, value: x, why: "must be finite and positive" });
-            }
-        }
-        if !(s.gamma.is_finite() && s.gamma > 0.0) {
-            return Err(ControlError::InvalidSetting {
-                what: "indirect divergence weight gamma",
-                value: s.gamma,
-                why: "must be finite and positive",
-            });
-        }
-        if s.max_iterations == 0 {
-            return Err(ControlError::InvalidSetting {
-                what: "indirect Newton iterations",
-                value: 0.0,
-                why: "must be at least 1",
-            });
-        }
-        let ratio = s.update_period / dt;
-        let ticks_per_update = ratio.round();
-        if ticks_per_update < 1.0 || (ratio - ticks_per_update).abs() > 1e-9 * ratio {
-            return Err(ControlError::InvalidSetting {
-                what: "indirect update period",
-                value: s.update_period,
-                why: "must be a whole number (>= 1) of control periods",
-            });
-        }
+        let ticks_per_update = s.ticks_per_update(dt)?;
         if adaptation.adapts_joints() {
             return Err(ControlError::InvalidSetting {
                 what: "number of adapted joints",
@@ -242,7 +257,7 @@ impl Indirect {
             bodies,
             adapted_col,
             beta: (-dt / s.window).exp(),
-            ticks_per_update: ticks_per_update as usize,
+            ticks_per_update,
             ticks: 0,
             known: vec![0.0; cols],
             a: vec![0.0; n * p],

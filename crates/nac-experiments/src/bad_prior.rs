@@ -201,9 +201,7 @@ impl BadPriorExperiment {
     /// # Errors
     /// [`ExperimentError::Io`], [`ExperimentError::BadToml`], [`ExperimentError::Invalid`].
     pub fn from_toml_file(path: &Path) -> Result<Self, ExperimentError> {
-        let text = std::fs::read_to_string(path).map_err(crate::error::io(path))?;
-        let exp: Self = toml::from_str(&text)
-            .map_err(|e| ExperimentError::BadToml { path: path.to_path_buf(), message: e.to_string() })?;
+        let exp: Self = crate::spec::read_toml(path)?;
         exp.validate()?;
         Ok(exp)
     }
@@ -293,27 +291,17 @@ impl BadPriorExperiment {
         if !(self.composite.bandwidth.is_finite() && self.composite.bandwidth > 0.0) {
             return Err(self.invalid(format!("composite `bandwidth` {} must be positive", self.composite.bandwidth)));
         }
-        let i = &self.indirect;
-        for (what, x) in
-            [("window", i.window), ("update_period", i.update_period), ("gamma", i.gamma), ("bandwidth", i.bandwidth)]
-        {
-            if !(x.is_finite() && x > 0.0) {
-                return Err(self.invalid(format!("indirect `{what}` {x} must be finite and positive")));
-            }
+        if !(self.indirect.bandwidth.is_finite() && self.indirect.bandwidth > 0.0) {
+            return Err(
+                self.invalid(format!("indirect `bandwidth` {} must be finite and positive", self.indirect.bandwidth))
+            );
         }
-        if i.max_iterations == 0 {
-            return Err(self.invalid("indirect `max_iterations` must be at least 1"));
-        }
-        self.indirect_settings()?;
-        // The same rule as `Indirect::new`, checked here so that a bad value
-        // is refused before any trial runs.
-        let ratio = i.update_period * self.sim.control_rate;
-        if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-9 * ratio {
-            return Err(self.invalid(format!(
-                "indirect `update_period` {} s must be a whole number (>= 1) of control periods (1/{} s)",
-                i.update_period, self.sim.control_rate
-            )));
-        }
+        // The scheme's own checks (window, update period in whole control
+        // periods, gamma, iterations), so that a bad value is refused before
+        // any trial runs.
+        self.indirect_settings()?
+            .ticks_per_update(1.0 / self.sim.control_rate)
+            .map_err(|e| self.invalid(e.to_string()))?;
         if self.payloads.is_empty() {
             return Err(self.invalid("`payloads` is empty"));
         }

@@ -269,6 +269,16 @@ impl Default for SimSpec {
     }
 }
 
+/// Reads and parses a TOML file (not yet validated).
+///
+/// # Errors
+/// [`ExperimentError::Io`], or [`ExperimentError::BadToml`] with the
+/// parser's line and column.
+pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(crate::error::io(path))?;
+    toml::from_str(&text).map_err(|e| ExperimentError::BadToml { path: path.to_path_buf(), message: e.to_string() })
+}
+
 impl Experiment {
     /// Reads an experiment from a TOML file.
     ///
@@ -276,9 +286,7 @@ impl Experiment {
     /// [`ExperimentError::Io`], [`ExperimentError::BadToml`] (with the
     /// parser's line and column), or [`ExperimentError::Invalid`].
     pub fn from_toml_file(path: &Path) -> Result<Self, ExperimentError> {
-        let text = std::fs::read_to_string(path).map_err(crate::error::io(path))?;
-        let exp: Experiment = toml::from_str(&text)
-            .map_err(|e| ExperimentError::BadToml { path: path.to_path_buf(), message: e.to_string() })?;
+        let exp: Experiment = read_toml(path)?;
         exp.validate()?;
         Ok(exp)
     }
