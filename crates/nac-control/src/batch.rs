@@ -3,9 +3,10 @@
 //! per trial.
 //!
 //! Lane `l` of [`BatchPlant::step`] is bit-identical to [`Plant::step`] of
-//! trial `l` (the batched ABA reproduces the scalar one's operations, see
+//! trial `l` (the plant's forward dynamics is the batched ABA on one lane,
+//! whose lanes do not depend on the batch width, see
 //! [`nac_multibody::batch`], and the integrators and friction here repeat
-//! the scalar plant's arithmetic lane by lane), and [`simulate_batch`] runs
+//! the plant's arithmetic lane by lane), and [`simulate_batch`] runs
 //! the scalar simulator's own control-tick code for every lane, so every
 //! trial's [`SimOutcome`] equals what [`simulate`](crate::simulate) gives it,
 //! whatever `K` and whatever the other lanes do.

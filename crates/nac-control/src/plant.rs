@@ -19,9 +19,22 @@
 //! about `dt r_s Fc / (v_eps M_jj) < 1`; the default `v_eps = 0.01 rad/s` is
 //! far inside that bound for the WAM at 10 kHz (checked by
 //! [`Plant::friction_stiffness`]).
+//!
+//! # Forward dynamics
+//! The plant's forward dynamics is the batched articulated-body algorithm
+//! with one lane ([`nac_multibody::batch::aba_batch`]), the kernel that
+//! steps the trials of a sweep several at a time. A lane's numbers do not
+//! depend on the batch width, so a trial gives the same bits here, in a
+//! batch of any width ([`crate::BatchPlant`]) and from any thread. The
+//! kernel agrees with the reference [`nac_multibody::aba`] to rounding
+//! (tested to 1e-12 relative; seen below 2e-15); it is faster mainly
+//! because it reads the joint's column of the articulated inertia instead
+//! of multiplying by `S`, keeps `A` and `C` as symmetric blocks, uses fused
+//! multiply-adds and computes the joints' sines and cosines as vectors.
 
 use crate::ControlError;
-use nac_multibody::{Data, DynamicsError, Model, aba, kinetic_energy, potential_energy};
+use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
+use nac_multibody::{Data, DynamicsError, Model, kinetic_energy, potential_energy};
 
 /// Which state the dynamics are evaluated at.
 #[derive(Clone, Copy)]
@@ -109,11 +122,16 @@ impl PlantFriction {
 pub struct Plant {
     model: Model,
     data: Data,
+    /// The forward dynamics: the model as a batch of one lane, its
+    /// workspace, and the lane vectors of `q`, `qd` and the net torque, and `qdd`.
+    fd: BatchModel<1>,
+    fd_data: BatchData<1>,
+    fd_in: [Vec<Lane<1>>; 3],
+    fd_qdd: Vec<f64>,
     integrator: Integrator,
     friction: PlantFriction,
     has_friction: bool,
     torque_limits: Option<Vec<f64>>,
-    net: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     qdd: Vec<f64>,
@@ -129,14 +147,19 @@ impl Plant {
     pub fn new(model: Model, integrator: Integrator) -> Self {
         let n = model.nv();
         let z = || vec![0.0; n];
+        let lanes = || vec![Lane::splat(0.0); n];
+        let fd = BatchModel::new(std::slice::from_ref(&model)).expect("one model fits a batch of one");
         Self {
             data: Data::new(&model),
+            fd_data: BatchData::new(&fd),
+            fd,
+            fd_in: [lanes(), lanes(), lanes()],
+            fd_qdd: z(),
             has_friction: model.has_friction(),
             model,
             integrator,
             friction: PlantFriction::default(),
             torque_limits: None,
-            net: z(),
             q: z(),
             qd: z(),
             qdd: z(),
@@ -242,22 +265,35 @@ impl Plant {
         }
     }
 
-    /// `FD(q, qd, u - tau_f(qd))` into `data.qdd`.
+    /// `FD(q, qd, u - tau_f(qd))` into `fd_qdd`.
     fn forward(&mut self, q_src: Src, u: &[f64]) -> Result<(), DynamicsError> {
+        let n = self.model.nv();
+        if u.len() != n {
+            return Err(DynamicsError::Dimension { what: "tau", expected: n, got: u.len() });
+        }
         let (q, qd) = match q_src {
             Src::State => (&self.q, &self.qd),
             Src::Tmp => (&self.q_tmp, &self.v_tmp),
         };
-        if self.has_friction {
-            for j in 0..self.model.nv() {
+        let [lq, lqd, ltau] = &mut self.fd_in;
+        for j in 0..n {
+            lq[j] = Lane([q[j]]);
+            lqd[j] = Lane([qd[j]]);
+            ltau[j] = Lane([if self.has_friction {
                 let p = self.model.joint_params(j);
-                self.net[j] = u[j] - self.friction.torque(p.viscous, p.coulomb, qd[j]);
-            }
-            aba(&self.model, &mut self.data, q, qd, &self.net)?;
-        } else {
-            aba(&self.model, &mut self.data, q, qd, u)?;
+                u[j] - self.friction.torque(p.viscous, p.coulomb, qd[j])
+            } else {
+                u[j]
+            }]);
         }
-        Ok(())
+        let (qdd, failed) = aba_batch(&self.fd, &mut self.fd_data, lq, lqd, ltau)?;
+        for (o, a) in self.fd_qdd.iter_mut().zip(qdd) {
+            *o = a.0[0];
+        }
+        match self.fd_data.lane_error(0) {
+            Some(e) if failed.contains(0) => Err(e),
+            _ => Ok(()),
+        }
     }
 
     /// The integrator.
@@ -318,7 +354,7 @@ impl Plant {
             return Err(DynamicsError::Dimension { what: "tau", expected: self.model.nv(), got: u.len() });
         }
         self.forward(Src::State, u)?;
-        Ok(self.data.qdd())
+        Ok(&self.fd_qdd)
     }
 
     /// Total mechanical energy `T + U` at the current state.
@@ -339,7 +375,7 @@ impl Plant {
         match self.integrator {
             Integrator::SemiImplicitEuler => {
                 self.forward(Src::State, u)?;
-                self.qdd.copy_from_slice(self.data.qdd());
+                self.qdd.copy_from_slice(&self.fd_qdd);
                 for i in 0..n {
                     self.qd[i] += dt * self.qdd[i];
                     self.q[i] += dt * self.qd[i];
@@ -359,7 +395,7 @@ impl Plant {
                         Src::Tmp
                     };
                     self.forward(src, u)?;
-                    self.k_v[stage].copy_from_slice(self.data.qdd());
+                    self.k_v[stage].copy_from_slice(&self.fd_qdd);
                     let vs = if stage == 0 { &self.qd } else { &self.v_tmp };
                     self.k_q[stage].copy_from_slice(vs);
                 }

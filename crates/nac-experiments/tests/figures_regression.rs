@@ -1,10 +1,23 @@
 //! Regression guard for the paper's Figures 1-3: shortened versions of the
 //! three experiments (same seeds, laws, gains, controller and plant; fewer
-//! draws and rounds) must produce byte-identical CSV files and
-//! `experiment.toml` to those in `tests/golden/`, which were written by the
-//! code as it was before joint friction, armature and the realistic plant
-//! were added (commit 68b1a40). Every new feature is off by default, so
-//! nothing here may change; a difference is a regression of Figures 1-3.
+//! draws and rounds) must reproduce the files in `tests/golden/`, written by
+//! the code as it was before joint friction, armature and the realistic
+//! plant were added (commit 68b1a40). Every new feature is off by default,
+//! so nothing here may change beyond rounding; anything more is a
+//! regression of Figures 1-3.
+//!
+//! What "beyond rounding" means: `experiment.toml`, and in the CSV files
+//! every column that is not a measured quantity (trial, case, law, sigma,
+//! seeds, the fraction of inconsistent ticks, divergence flags, redraws,
+//! tick counts, times), must be byte-identical; the measured quantities
+//! (RMS errors, the final divergence and parameter error, the largest
+//! torque) must agree to 1e-9 relative. The plant's forward dynamics was
+//! made faster after these files were written (issue 10: fused
+//! multiply-adds, vector sines, the joint's column read off the articulated
+//! inertia), which changed these quantities by at most 4.3e-14 relative for
+//! the RMS errors and 8e-12 for the instantaneous errors and divergences:
+//! every printed table and figure is unchanged. (`tests/golden/` was left
+//! as 68b1a40 wrote it.)
 //!
 //! To re-bless after an intended change of the figures (say why in the
 //! commit): `NAC_BLESS_GOLDEN=1 cargo test -p nac-experiments --test figures_regression`.
@@ -38,7 +51,7 @@ fn shortened() -> Vec<Experiment> {
 const FILES: [&str; 4] = ["trials.csv", "rounds.csv", "timeseries.csv", "experiment.toml"];
 
 #[test]
-fn figures_1_to_3_are_byte_identical_to_the_golden_files() {
+fn figures_1_to_3_match_the_golden_files() {
     let out = std::env::temp_dir().join(format!("nac-golden-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let bless = std::env::var_os("NAC_BLESS_GOLDEN").is_some();
@@ -60,17 +73,41 @@ fn figures_1_to_3_are_byte_identical_to_the_golden_files() {
             }
             let want_text = std::fs::read_to_string(&want)
                 .unwrap_or_else(|e| panic!("{}: {e} (bless with NAC_BLESS_GOLDEN=1)", want.display()));
-            if made != want_text {
-                let line = made.lines().zip(want_text.lines()).position(|(a, b)| a != b);
-                panic!(
-                    "{}/{file} differs from the golden file (first differing line {:?}):\nmade: {:?}\nwant: {:?}",
-                    exp.name,
-                    line.map(|l| l + 1),
-                    line.and_then(|l| made.lines().nth(l)),
-                    line.and_then(|l| want_text.lines().nth(l)),
-                );
+            if file.ends_with(".csv") {
+                compare_csv(&format!("{}/{file}", exp.name), &made, &want_text);
+            } else {
+                assert_eq!(made, want_text, "{}/{file} differs from the golden file", exp.name);
             }
         }
     }
     std::fs::remove_dir_all(&out).ok();
+}
+
+/// The measured quantities, compared to 1e-9 relative; every other column
+/// must be byte-identical.
+const MEASURED: [&str; 6] =
+    ["rms_deg", "rms_last_round_deg", "final_divergence", "final_param_error", "max_torque", "rms_inst_deg"];
+
+/// Compares a CSV file with its golden version, cell by cell (see the
+/// module's documentation), and names the first cell at fault.
+fn compare_csv(what: &str, made: &str, want: &str) {
+    let (made_lines, want_lines): (Vec<&str>, Vec<&str>) = (made.lines().collect(), want.lines().collect());
+    assert_eq!(made_lines.len(), want_lines.len(), "{what}: number of lines");
+    assert_eq!(made_lines[0], want_lines[0], "{what}: header");
+    let header: Vec<&str> = want_lines[0].split(',').collect();
+    for (row, (m, w)) in made_lines.iter().zip(&want_lines).enumerate().skip(1) {
+        let (mc, wc): (Vec<&str>, Vec<&str>) = (m.split(',').collect(), w.split(',').collect());
+        assert_eq!(mc.len(), wc.len(), "{what} line {}: number of cells", row + 1);
+        for ((col, a), b) in header.iter().zip(&mc).zip(&wc) {
+            if a == b {
+                continue;
+            }
+            let close = MEASURED.contains(col)
+                && match (a.parse::<f64>(), b.parse::<f64>()) {
+                    (Ok(x), Ok(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
+                    _ => false,
+                };
+            assert!(close, "{what} line {}, column `{col}`: made {a}, golden {b}\nmade: {m}\nwant: {w}", row + 1);
+        }
+    }
 }

@@ -15,7 +15,7 @@ use std::hint::black_box;
 fn main() {
     let mut args = std::env::args().skip(1);
     let (Some(which), Some(count)) = (args.next(), args.next().and_then(|c| c.parse::<usize>().ok())) else {
-        eprintln!("usage: kernel_loop crba|gravity|gravity-rnea|rnea|aba COUNT");
+        eprintln!("usage: kernel_loop crba|gravity|gravity-rnea|rnea|aba|aba4 COUNT");
         std::process::exit(2);
     };
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf");
@@ -24,6 +24,16 @@ fn main() {
     let state = |k: f64| -> Vec<f64> { (0..7).map(|i| (0.37 * (i as f64 + 1.0) * k).sin()).collect() };
     let (q, qd, qdd) = (state(1.0), state(2.0), state(3.0));
     let zero = vec![0.0; 7];
+    // `aba4`: the batched ABA, four lanes (trials) per call.
+    let batch = nac_multibody::batch::BatchModel::<4>::new(std::slice::from_ref(&model)).expect("one model");
+    let mut batch_data = nac_multibody::batch::BatchData::new(&batch);
+    let lanes = |x: &[f64]| -> Vec<nac_multibody::batch::Lane<4>> {
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| nac_multibody::batch::Lane(std::array::from_fn(|l| v + 0.01 * (i + l) as f64)))
+            .collect()
+    };
+    let (q4, qd4, qdd4) = (lanes(&q), lanes(&qd), lanes(&qdd));
     let mut sum = 0.0;
     for _ in 0..count {
         let q = black_box(&q);
@@ -33,6 +43,9 @@ fn main() {
             "gravity-rnea" => nac_multibody::rnea(&model, &mut data, q, &zero, &zero).unwrap()[0],
             "rnea" => nac_multibody::rnea(&model, &mut data, q, &qd, &qdd).unwrap()[0],
             "aba" => nac_multibody::aba(&model, &mut data, q, &qd, &qdd).unwrap()[0],
+            "aba4" => {
+                nac_multibody::batch::aba_batch(&batch, &mut batch_data, black_box(&q4), &qd4, &qdd4).unwrap().0[0].0[3]
+            }
             other => {
                 eprintln!("unknown algorithm `{other}`");
                 std::process::exit(2);

@@ -2,6 +2,7 @@
 
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
+use super::sincos::sin_cos;
 use super::spatial::{BArticulated, BForce, BMotion, BSe3, base_acceleration};
 use crate::{DynamicsError, JointKind};
 
@@ -47,6 +48,9 @@ pub struct BatchData<const K: usize> {
     d: Vec<Lane<K>>,
     uu: Vec<Lane<K>>,
     qdd: Vec<Lane<K>>,
+    /// Whether body `i`'s articulated inertia has received a child's yet in
+    /// this call (until then it is the model's rigid inertia).
+    grown: Vec<bool>,
     /// Per lane, the first joint (in the inward pass's order, as the scalar
     /// ABA meets it) whose articulated inertia was not positive, and its value.
     failure: [Option<(usize, f64)>; K],
@@ -67,6 +71,7 @@ impl<const K: usize> BatchData<K> {
             d: vec![Lane::splat(0.0); n],
             uu: vec![Lane::splat(0.0); n],
             qdd: vec![Lane::splat(0.0); n],
+            grown: vec![false; n],
             failure: [None; K],
         }
     }
@@ -88,17 +93,16 @@ impl<const K: usize> BatchData<K> {
     }
 }
 
-/// Forward dynamics of `K` trials at once: lane `l` of the result is,
-/// bit for bit, what [`crate::aba`] returns for lane `l`'s model and inputs
-/// (`q[i].0[l]` is joint `i` of trial `l`). Every lane performs the scalar
-/// algorithm's floating-point operations in the scalar order (see
-/// [`super::lane`]), so neither the batch width nor the other lanes can
-/// change a lane's numbers.
+/// Forward dynamics of `K` trials at once: lane `l` of the result is what
+/// [`crate::aba`] returns for lane `l`'s model and inputs, to rounding
+/// (`q[i].0[l]` is joint `i` of trial `l`; see [`super`] for how the two
+/// differ). Every lane performs the same operations whatever `K` is, so
+/// neither the batch width nor the other lanes can change a lane's numbers.
 ///
 /// The kernel runs under `pulp`'s runtime dispatch, so the lane loops are
 /// compiled for the best instruction set the machine has among AVX2+FMA
-/// (x86-64-v3) and the baseline (SSE2); FMA is never used for `a * b + c`
-/// since Rust does not contract floating-point expressions.
+/// (x86-64-v3) and the baseline (SSE2, where a fused multiply-add is a
+/// libm call with the same result).
 ///
 /// A lane whose articulated inertia is not positive at some joint (the
 /// scalar ABA's error) is reported in the returned mask, with its error in
@@ -146,8 +150,7 @@ impl<const K: usize> pulp::WithSimd for AbaOp<'_, K> {
 }
 
 /// The placement of every body in its parent, `Joint::transform(q)` lane by
-/// lane: the sines and cosines come from libm one lane at a time (there is
-/// no vector form with the same bits), the products are lane-wise.
+/// lane, with the sines and cosines as vectors ([`sin_cos`]).
 #[inline(always)]
 fn update_placements<const K: usize>(model: &BatchModel<K>, data: &mut BatchData<K>, q: &[Lane<K>]) {
     for i in 0..model.nv() {
@@ -157,25 +160,19 @@ fn update_placements<const K: usize>(model: &BatchModel<K>, data: &mut BatchData
         data.x_parent[i] = match joint.kind {
             JointKind::Revolute => {
                 let (aligned, sign) = joint.alignment();
-                let mut s = Lane::splat(0.0);
-                let mut c = Lane::splat(0.0);
-                for l in 0..K {
-                    let (sl, cl) = (q[i].0[l] * sign).sin_cos();
-                    s.0[l] = sl;
-                    c.0[l] = cl;
-                }
+                let (s, c) = sin_cos(q[i] * Lane::splat(sign));
                 let rot = match aligned {
                     Some(2) => {
                         let (c0, c1) = (r.column(0), r.column(1));
-                        M3::from_columns([c0.scale(c) + c1.scale(s), c1.scale(c) - c0.scale(s), r.column(2)])
+                        M3::from_columns([c1.scale_add(s, &c0.scale(c)), (-c0).scale_add(s, &c1.scale(c)), r.column(2)])
                     }
                     Some(0) => {
                         let (c1, c2) = (r.column(1), r.column(2));
-                        M3::from_columns([r.column(0), c1.scale(c) + c2.scale(s), c2.scale(c) - c1.scale(s)])
+                        M3::from_columns([r.column(0), c2.scale_add(s, &c1.scale(c)), (-c1).scale_add(s, &c2.scale(c))])
                     }
                     Some(_) => {
                         let (c0, c2) = (r.column(0), r.column(2));
-                        M3::from_columns([c0.scale(c) - c2.scale(s), r.column(1), c2.scale(c) + c0.scale(s)])
+                        M3::from_columns([(-c2).scale_add(s, &c0.scale(c)), r.column(1), c0.scale_add(s, &c2.scale(c))])
                     }
                     None => r.mul_mat(&rot_axis_angle(&V3::splat(joint.axis()), s, c)),
                 };
@@ -205,7 +202,12 @@ fn singular(d: f64) -> bool {
     d.is_nan() || d <= 0.0
 }
 
-/// The three passes of [`crate::aba`] (RBDA table 7.1), lane-wise.
+/// The three passes of [`crate::aba`] (RBDA table 7.1), lane-wise, with a
+/// revolute joint about a coordinate axis (`S = sign e_k`) read off the
+/// articulated inertia's columns: `U = I^A S` is `sign` times column `k` of
+/// `[A; B^T]`, `D = A_kk + Ia`, `S^T p^A = sign p^A_k`, and `S qd` touches one
+/// component. Each body's articulated inertia starts as its rigid inertia,
+/// read from the model until a child adds to it (no copy per call).
 #[inline(always)]
 fn aba_kernel<const K: usize>(
     model: &BatchModel<K>,
@@ -218,25 +220,46 @@ fn aba_kernel<const K: usize>(
     update_placements(model, data, q);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
-        let s = &model.subspaces[i];
-        let vj = s.scale(qd[i]);
         let v = match model.structure.parent(i) {
-            Some(p) => data.x_parent[i].inv_act_motion(&data.v[p]).add(&vj),
-            None => vj,
+            Some(p) => data.x_parent[i].inv_act_motion(&data.v[p]),
+            None => BMotion::default(),
+        };
+        let (v, c) = match model.revolute_axis[i] {
+            Some((k, sign)) => {
+                let w = qd[i] * Lane::splat(sign);
+                let v = BMotion { ang: v.ang.add_to(k, w), lin: v.lin };
+                // v x (w e_k) for both halves: e_k picks the cross product's terms.
+                let c = BMotion { ang: cross_axis(&v.ang, k, w), lin: cross_axis(&v.lin, k, w) };
+                (v, c)
+            }
+            None => {
+                let vj = model.subspaces[i].scale(qd[i]);
+                let v = v.add(&vj);
+                (v, v.cross(&vj))
+            }
         };
         data.v[i] = v;
-        data.c[i] = v.cross(&vj);
-        let inertia = &model.inertias[i];
-        data.ia[i] = model.rigid_ia[i];
-        data.pa[i] = v.cross_force(&inertia.apply(&v));
+        data.c[i] = c;
+        data.pa[i] = v.cross_force(&model.inertias[i].apply(&v));
+        data.grown[i] = false;
     }
     // Pass 2: articulated inertias and bias forces, inwards.
     data.failure = [None; K];
     let mut failed = LaneMask::NONE;
     for i in (0..n).rev() {
-        let s = &model.subspaces[i];
-        let u = data.ia[i].apply(s);
-        let d = s.dot(&u) + model.armature[i];
+        let ia = if data.grown[i] { &data.ia[i] } else { &model.rigid_ia[i] };
+        let (u, d, uu) = match model.revolute_axis[i] {
+            Some((k, sign)) => {
+                let sign = Lane::splat(sign);
+                let u = BForce { ang: ia.a.column(k).scale(sign), lin: ia.b.row(k).scale(sign) };
+                (u, ia.a.diagonal(k) + model.armature[i], tau[i] - sign * data.pa[i].ang.get(k))
+            }
+            None => {
+                let s = &model.subspaces[i];
+                let u = ia.apply(s);
+                (u, s.dot(&u) + model.armature[i], tau[i] - s.dot(&data.pa[i]))
+            }
+        };
         if d.0.iter().any(|&dl| singular(dl)) {
             for l in 0..K {
                 let dl = d.0[l];
@@ -246,24 +269,23 @@ fn aba_kernel<const K: usize>(
                 }
             }
         }
-        let uu = tau[i] - s.dot(&data.pa[i]);
         data.u[i] = u;
         data.d[i] = d;
         data.uu[i] = uu;
         if let Some(p) = model.structure.parent(i) {
-            let ia = data.ia[i].sub_outer(&u, d);
+            let ia = ia.sub_outer(&u, d);
             let pa = data.pa[i].add(&ia.apply(&data.c[i])).add(&u.scale(uu / d));
             let x = &data.x_parent[i];
             let moved = ia.transformed(x);
-            let pmoved = x.act_force(&pa);
-            data.ia[p].add_assign(&moved);
-            data.pa[p] = data.pa[p].add(&pmoved);
+            let base = if data.grown[p] { &data.ia[p] } else { &model.rigid_ia[p] };
+            data.ia[p] = base.add(&moved);
+            data.grown[p] = true;
+            data.pa[p] = data.pa[p].add(&x.act_force(&pa));
         }
     }
     // Pass 3: accelerations, outwards.
     let a0 = base_acceleration::<K>(model.structure.gravity());
     for i in 0..n {
-        let s = &model.subspaces[i];
         let ap = match model.structure.parent(i) {
             Some(p) => data.x_parent[i].inv_act_motion(&data.a[p]),
             None => data.x_parent[i].inv_act_motion(&a0),
@@ -271,7 +293,21 @@ fn aba_kernel<const K: usize>(
         let a = ap.add(&data.c[i]);
         let qdd = (data.uu[i] - a.dot(&data.u[i])) / data.d[i];
         data.qdd[i] = qdd;
-        data.a[i] = a.add(&s.scale(qdd));
+        data.a[i] = match model.revolute_axis[i] {
+            Some((k, sign)) => BMotion { ang: a.ang.add_to(k, qdd * Lane::splat(sign)), lin: a.lin },
+            None => a.add(&model.subspaces[i].scale(qdd)),
+        };
     }
     failed
+}
+
+/// `v x (w e_k)`: `(v_y w, -v_x w, 0)` for `k = 2`, and so on.
+#[inline(always)]
+fn cross_axis<const K: usize>(v: &V3<K>, k: usize, w: Lane<K>) -> V3<K> {
+    let zero = Lane::splat(0.0);
+    match k {
+        0 => V3 { x: zero, y: v.z * w, z: -(v.y * w) },
+        1 => V3 { x: -(v.z * w), y: zero, z: v.x * w },
+        _ => V3 { x: v.y * w, y: -(v.x * w), z: zero },
+    }
 }

@@ -1,20 +1,18 @@
 //! `K` doubles side by side, one per trial, and the 3-vectors and 3x3
-//! matrices made of them, with the scalar code's order of operations.
+//! matrices made of them.
 //!
-//! Every operation here is the element-wise image of one nalgebra
-//! operation on `f64`, performed in the order nalgebra performs it:
+//! Every operation is lane-wise: lane `l` of a result depends only on lane
+//! `l` of the operands, through the same sequence of correctly rounded
+//! IEEE-754 operations whatever `K` is. Products are accumulated with fused
+//! multiply-adds ([`Lane::mul_add`]):
 //!
-//! - `M v` (and `A B`, column by column): `((m_i0 v_0 + m_i1 v_1) + m_i2 v_2)`
-//!   (nalgebra's `gemv` accumulates one column at a time);
-//! - `M^T v` (`tr_mul`) and dot products: `(a_0 b_0 + a_1 b_1) + a_2 b_2`;
-//! - cross products: `(a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x)`.
+//! - dot products (and `M v` row by row, `M^T v` column by column):
+//!   `fma(a_2, b_2, fma(a_1, b_1, a_0 b_0))`;
+//! - cross products: `(fma(a_y, b_z, -(a_z b_y)), ...)`.
 //!
-//! IEEE-754 addition, subtraction, multiplication and division are correctly
-//! rounded, so a lane that performs the same operations on the same inputs
-//! in the same order gets the same bits as the scalar code, whatever the
-//! other lanes hold and however wide the machine's vectors are. Rust never
-//! contracts `a * b + c` into a fused multiply-add, so this holds with FMA
-//! units enabled too.
+//! Under the kernel's AVX2+FMA dispatch a lane loop is a vector instruction;
+//! on a machine without FMA, `f64::mul_add` is libm's `fma`, which rounds
+//! the same way, so the bits are the same everywhere (only slower).
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
@@ -35,8 +33,20 @@ impl<const K: usize> Lane<K> {
         Self([x; K])
     }
 
-    /// Lane-wise map (for libm functions, which have no vector form with the
-    /// same bits).
+    /// `self * a + b` with one rounding per lane (a fused multiply-add: one
+    /// instruction under the kernel's AVX2+FMA dispatch; elsewhere libm's
+    /// `fma`, which is correctly rounded too, so the bits are the same on
+    /// every machine).
+    #[inline(always)]
+    pub fn mul_add(self, a: Self, b: Self) -> Self {
+        let mut out = self.0;
+        for l in 0..K {
+            out[l] = self.0[l].mul_add(a.0[l], b.0[l]);
+        }
+        Self(out)
+    }
+
+    /// Lane-wise map (for example a libm function, one lane at a time).
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
         let mut out = self.0;
@@ -121,19 +131,50 @@ impl<const K: usize> V3<K> {
     /// nalgebra's `Vector3::cross`.
     #[inline(always)]
     pub fn cross(&self, b: &Self) -> Self {
-        Self { x: self.y * b.z - self.z * b.y, y: self.z * b.x - self.x * b.z, z: self.x * b.y - self.y * b.x }
+        Self {
+            x: self.y.mul_add(b.z, -(self.z * b.y)),
+            y: self.z.mul_add(b.x, -(self.x * b.z)),
+            z: self.x.mul_add(b.y, -(self.y * b.x)),
+        }
     }
 
     /// nalgebra's `Vector3::dot`: `(x x' + y y') + z z'`.
     #[inline(always)]
     pub fn dot(&self, b: &Self) -> Lane<K> {
-        self.x * b.x + self.y * b.y + self.z * b.z
+        self.z.mul_add(b.z, self.y.mul_add(b.y, self.x * b.x))
     }
 
     /// `v * s`, component-wise.
     #[inline(always)]
     pub fn scale(&self, s: Lane<K>) -> Self {
         Self { x: self.x * s, y: self.y * s, z: self.z * s }
+    }
+
+    /// Component `a` (0, 1, 2 for x, y, z).
+    #[inline(always)]
+    pub fn get(&self, a: usize) -> Lane<K> {
+        match a {
+            0 => self.x,
+            1 => self.y,
+            _ => self.z,
+        }
+    }
+
+    /// The vector with `s` added to component `a`.
+    #[inline(always)]
+    pub fn add_to(mut self, a: usize, s: Lane<K>) -> Self {
+        match a {
+            0 => self.x += s,
+            1 => self.y += s,
+            _ => self.z += s,
+        }
+        self
+    }
+
+    /// `v * s + o`, component-wise, fused.
+    #[inline(always)]
+    pub fn scale_add(&self, s: Lane<K>, o: &Self) -> Self {
+        Self { x: self.x.mul_add(s, o.x), y: self.y.mul_add(s, o.y), z: self.z.mul_add(s, o.z) }
     }
 }
 
@@ -230,12 +271,7 @@ impl<const K: usize> M3<K> {
     /// `M v` as nalgebra's `gemv` computes it.
     #[inline(always)]
     pub fn mul_vec(&self, v: &V3<K>) -> V3<K> {
-        let m = &self.m;
-        V3 {
-            x: m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-            y: m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-            z: m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
-        }
+        V3 { x: self.row(0).dot(v), y: self.row(1).dot(v), z: self.row(2).dot(v) }
     }
 
     /// `M^T v` as nalgebra's `tr_mul` computes it (a dot product per column).
@@ -260,6 +296,19 @@ impl<const K: usize> M3<K> {
                 [u.z * v.x, u.z * v.y, u.z * v.z],
             ],
         }
+    }
+
+    /// `M - u v^T`, each entry one fused multiply-add.
+    #[inline(always)]
+    pub fn sub_outer(&self, u: &V3<K>, v: &V3<K>) -> Self {
+        let (u, v) = ([u.x, u.y, u.z], [v.x, v.y, v.z]);
+        let mut m = self.m;
+        for r in 0..3 {
+            for c in 0..3 {
+                m[r][c] = (-u[r]).mul_add(v[c], m[r][c]);
+            }
+        }
+        Self { m }
     }
 
     /// `M * s`, entry-wise.

@@ -5,18 +5,29 @@
 //! - [`BatchModel`]: the shared structure, with per-lane inertias and
 //!   armatures (payloads and joint parameters may differ between trials).
 //! - [`BatchData`]: the preallocated workspace.
-//! - [`aba_batch`]: the articulated-body algorithm, lane `l` bit-identical
-//!   to [`crate::aba`] on lane `l`'s inputs.
-//! - [`Lane`], [`V3`], [`M3`]: the lane types.
+//! - [`aba_batch`]: the articulated-body algorithm, lane `l` within
+//!   rounding of [`crate::aba`] on lane `l`'s inputs.
+//! - [`Lane`], [`V3`], [`M3`]: the lane types; [`sin_cos`] and
+//!   [`sin_cos_slice`], vector sines and cosines.
 //!
-//! # Why bit-identical
-//! Each lane performs exactly the floating-point operations of the scalar
-//! code, in the same order (nalgebra's order for its small fixed-size
-//! products, reproduced in [`lane`]); IEEE-754 arithmetic is correctly
-//! rounded per operation and Rust never fuses `a * b + c`, so a lane's
-//! result cannot depend on the batch width, the instruction set the kernel
-//! was dispatched to, or the other lanes. Tests check this with exact
-//! equality.
+//! # Same bits whatever the batch
+//! Each lane performs the same floating-point operations whatever the batch
+//! width and the other lanes hold; IEEE-754 arithmetic, the fused
+//! multiply-add included, is correctly rounded per operation, so a lane's
+//! result cannot depend on the batch width, on the instruction set the
+//! kernel was dispatched to, or on the other lanes. Tests check this with
+//! exact equality. (The simulated plant, `nac_control::Plant`, steps with
+//! this kernel on one lane, so a trial gives the same numbers alone and in
+//! a batch.)
+//!
+//! # Against the scalar ABA
+//! The kernel is not the scalar [`crate::aba`] lane by lane: it reads a
+//! revolute joint's column of the articulated inertia instead of
+//! multiplying by `S`, stores the blocks `A` and `C` as symmetric matrices,
+//! fuses multiply-adds, and computes sines and cosines as vectors
+//! ([`sin_cos`], within one unit in the last place of libm's). It agrees
+//! with [`crate::aba`] to rounding: tested to 1e-12 relative on random
+//! states of every bundled robot and of random trees; seen below 2e-15.
 //!
 //! # Example
 //! ```
@@ -35,15 +46,17 @@
 //! assert!(failed.is_empty());
 //! let mut scalar = Data::new(&robot);
 //! let expected = aba(&robot, &mut scalar, &vec![0.2; n], &vec![0.0; n], &vec![0.0; n])?;
-//! assert!((0..n).all(|i| qdd[i].0[2] == expected[i]));
+//! assert!((0..n).all(|i| (qdd[i].0[2] - expected[i]).abs() < 1e-12 * (1.0 + expected[i].abs())));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 mod aba;
 pub mod lane;
 mod model;
+mod sincos;
 mod spatial;
 
 pub use aba::{BatchData, LaneMask, aba_batch};
 pub use lane::{Lane, M3, V3};
 pub use model::{BatchError, BatchModel};
+pub use sincos::sin_cos;

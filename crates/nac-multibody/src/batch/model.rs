@@ -60,6 +60,10 @@ pub struct BatchModel<const K: usize> {
     pub(crate) placement_trans: Vec<V3<K>>,
     /// For prismatic joints, `placement.rot * axis`.
     pub(crate) prismatic_dir: Vec<V3<K>>,
+    /// For a revolute joint about a coordinate axis of its frame, that axis
+    /// and its sign (`S = sign e_axis`), so that the articulated-body
+    /// algorithm reads `I^A S` off a column instead of multiplying.
+    pub(crate) revolute_axis: Vec<Option<(usize, f64)>>,
 }
 
 impl<const K: usize> BatchModel<K> {
@@ -89,6 +93,14 @@ impl<const K: usize> BatchModel<K> {
                 .map(|j| match j.kind {
                     JointKind::Prismatic => V3::splat(&(j.placement.rot * j.axis())),
                     JointKind::Revolute => V3::splat(&Vec3::zeros()),
+                })
+                .collect(),
+            revolute_axis: first
+                .joints()
+                .iter()
+                .map(|j| match (j.kind, j.alignment()) {
+                    (JointKind::Revolute, (Some(axis), sign)) => Some((axis, sign)),
+                    _ => None,
                 })
                 .collect(),
         };

@@ -1,8 +1,8 @@
 //! Spatial vectors, transforms and inertias of `K` trials at once: the
-//! lane-wise images of `nac-spatial`'s `Motion`, `Force`, `Se3`, `Inertia`
-//! and `ArticulatedInertia` operations that the articulated-body algorithm
-//! uses, each written to perform the scalar method's operations in its
-//! order (the scalar source is quoted in each doc comment).
+//! lane-wise counterparts of `nac-spatial`'s `Motion`, `Force`, `Se3`,
+//! `Inertia` and `ArticulatedInertia` operations that the articulated-body
+//! algorithm uses (the same formulas, named after the scalar methods;
+//! the articulated inertia keeps its `A` and `C` blocks symmetric).
 
 use super::lane::{Lane, M3, V3};
 use nac_spatial::{Inertia, Motion, Vec3};
@@ -120,18 +120,104 @@ impl<const K: usize> BInertia<K> {
     }
 }
 
-/// `K` articulated-body inertias `[[A, B], [B^T, C]]`.
+/// `K` symmetric 3x3 matrices, six entries each.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct BSym<const K: usize> {
+    pub(crate) xx: Lane<K>,
+    pub(crate) yy: Lane<K>,
+    pub(crate) zz: Lane<K>,
+    pub(crate) xy: Lane<K>,
+    pub(crate) yz: Lane<K>,
+    pub(crate) zx: Lane<K>,
+}
+
+impl<const K: usize> BSym<K> {
+    /// Writes the symmetric part's upper triangle of `m` into lane `l`.
+    fn set_lane(&mut self, l: usize, m: &nac_spatial::Mat3) {
+        self.xx.0[l] = m[(0, 0)];
+        self.yy.0[l] = m[(1, 1)];
+        self.zz.0[l] = m[(2, 2)];
+        self.xy.0[l] = m[(0, 1)];
+        self.yz.0[l] = m[(1, 2)];
+        self.zx.0[l] = m[(2, 0)];
+    }
+
+    /// Column `c` (equal to row `c`).
+    #[inline(always)]
+    pub(crate) fn column(&self, c: usize) -> V3<K> {
+        match c {
+            0 => V3 { x: self.xx, y: self.xy, z: self.zx },
+            1 => V3 { x: self.xy, y: self.yy, z: self.yz },
+            _ => V3 { x: self.zx, y: self.yz, z: self.zz },
+        }
+    }
+
+    /// Diagonal entry `c`.
+    #[inline(always)]
+    pub(crate) fn diagonal(&self, c: usize) -> Lane<K> {
+        match c {
+            0 => self.xx,
+            1 => self.yy,
+            _ => self.zz,
+        }
+    }
+
+    /// `S v`.
+    #[inline(always)]
+    pub(crate) fn mul_vec(&self, v: &V3<K>) -> V3<K> {
+        V3 { x: self.column(0).dot(v), y: self.column(1).dot(v), z: self.column(2).dot(v) }
+    }
+
+    /// `S - w u^T` for `w` parallel to `u` (so that the result is symmetric),
+    /// each entry one fused multiply-add.
+    #[inline(always)]
+    pub(crate) fn sub_outer(&self, w: &V3<K>, u: &V3<K>) -> Self {
+        Self {
+            xx: (-w.x).mul_add(u.x, self.xx),
+            yy: (-w.y).mul_add(u.y, self.yy),
+            zz: (-w.z).mul_add(u.z, self.zz),
+            xy: (-w.x).mul_add(u.y, self.xy),
+            yz: (-w.y).mul_add(u.z, self.yz),
+            zx: (-w.z).mul_add(u.x, self.zx),
+        }
+    }
+
+    /// `R S R^T`: `P = R S`, then the six entries `(P R^T)_ab`.
+    #[inline(always)]
+    pub(crate) fn rotated(&self, r: &M3<K>) -> Self {
+        // (No closures here: a closure is not forced inline, and outside the
+        // kernel's AVX2+FMA context every fused multiply-add is a libm call.)
+        let (r0, r1, r2) = (r.row(0), r.row(1), r.row(2));
+        let (p0, p1, p2) = (self.mul_vec(&r0), self.mul_vec(&r1), self.mul_vec(&r2));
+        Self { xx: p0.dot(&r0), yy: p1.dot(&r1), zz: p2.dot(&r2), xy: p0.dot(&r1), yz: p1.dot(&r2), zx: p2.dot(&r0) }
+    }
+
+    /// `self + o`.
+    #[inline(always)]
+    pub(crate) fn add(&self, o: &Self) -> Self {
+        Self {
+            xx: self.xx + o.xx,
+            yy: self.yy + o.yy,
+            zz: self.zz + o.zz,
+            xy: self.xy + o.xy,
+            yz: self.yz + o.yz,
+            zx: self.zx + o.zx,
+        }
+    }
+}
+
+/// `K` articulated-body inertias `[[A, B], [B^T, C]]`, with `A` and `C`
+/// stored as symmetric matrices (21 numbers per lane instead of 27).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct BArticulated<const K: usize> {
-    pub(crate) a: M3<K>,
+    pub(crate) a: BSym<K>,
     pub(crate) b: M3<K>,
-    pub(crate) c: M3<K>,
+    pub(crate) c: BSym<K>,
 }
 
 impl<const K: usize> BArticulated<K> {
     /// Writes `ArticulatedInertia::from(inertia)` into lane `l`: `A = bar I`,
-    /// `B = [h]`, `C = 1 m` (with the products `0 m` of the identity's zeros,
-    /// so that even the signs of zeros match).
+    /// `B = [h]`, `C = 1 m`.
     pub(crate) fn set_lane_rigid(&mut self, l: usize, inertia: &Inertia) {
         let ai = nac_spatial::ArticulatedInertia::from(inertia);
         self.a.set_lane(l, &ai.a);
@@ -139,7 +225,7 @@ impl<const K: usize> BArticulated<K> {
         self.c.set_lane(l, &ai.c);
     }
 
-    /// `ArticulatedInertia::apply`: `[A w + B v; B^T w + C v]`.
+    /// `[A w + B v; B^T w + C v]`.
     #[inline(always)]
     pub(crate) fn apply(&self, m: &BMotion<K>) -> BForce<K> {
         BForce {
@@ -148,60 +234,47 @@ impl<const K: usize> BArticulated<K> {
         }
     }
 
-    /// `ArticulatedInertia::sub_outer`: `inv = 1 / d`, `A - (n n^T) inv`,
-    /// `B - (n f^T) inv`, `C - (f f^T) inv`.
+    /// `I - u u^T / d` (the articulated inertia passed to the parent).
     #[inline(always)]
     pub(crate) fn sub_outer(&self, u: &BForce<K>, d: Lane<K>) -> Self {
         let inv = Lane::splat(1.0) / d;
         let (un, uf) = (&u.ang, &u.lin);
-        Self {
-            a: self.a - M3::outer(un, un).scale(inv),
-            b: self.b - M3::outer(un, uf).scale(inv),
-            c: self.c - M3::outer(uf, uf).scale(inv),
-        }
+        let (wn, wf) = (un.scale(inv), uf.scale(inv));
+        Self { a: self.a.sub_outer(&wn, un), b: self.b.sub_outer(&wn, uf), c: self.c.sub_outer(&wf, uf) }
     }
 
-    /// `ArticulatedInertia::transformed`: the blocks rotated (`A` and `C`
-    /// through `rotate_symmetric`, `B` as `(R B) R^T`), then the translation
-    /// applied through cross products, in the scalar method's order.
+    /// `X^* I X^-1` for the pose `x = (R, t)` of this body's frame in its
+    /// parent's: with `a = R A R^T`, `b = R B R^T`, `c = R C R^T` and `[t]`
+    /// the cross-product matrix, `A' = a + [t] b^T + b [t]^T + [t] c [t]^T`,
+    /// `B' = b + [t] c`, `C' = c`.
     #[inline(always)]
     pub(crate) fn transformed(&self, x: &BSe3<K>) -> Self {
         let r = &x.rot;
         let t = &x.trans;
-        let a = rotate_symmetric(r, &self.a);
+        let a = self.a.rotated(r);
+        let c = self.c.rotated(r);
         let b = r.mul_mat(&self.b).mul_mat(&r.transpose());
-        let c = rotate_symmetric(r, &self.c);
+        // [t] c, column by column, and [t] b^T, whose column k is t x (row k of b).
         let tc = M3::from_columns([t.cross(&c.column(0)), t.cross(&c.column(1)), t.cross(&c.column(2))]);
-        let tbt = M3::from_columns([t.cross(&b.row(0)), t.cross(&b.row(1)), t.cross(&b.row(2))]);
-        let r0 = t.cross(&tc.row(0));
-        let r1 = t.cross(&tc.row(1));
-        let r2 = t.cross(&tc.row(2));
-        let tct = M3::from_rows([[r0.x, r0.y, r0.z], [r0.y, r1.y, r1.z], [r0.z, r1.z, r2.z]]);
-        Self { a: a + tbt + tbt.transpose() + tct, b: b + tc, c }
-    }
-
-    /// `+=` block by block.
-    #[inline(always)]
-    pub(crate) fn add_assign(&mut self, o: &Self) {
-        self.a += o.a;
-        self.b += o.b;
-        self.c += o.c;
-    }
-}
-
-/// `nac_spatial`'s `rotate_symmetric`: `P = R S`, then the six entries
-/// `(P R^T)_ab = (P_a0 R_b0 + P_a1 R_b1) + P_a2 R_b2`, mirrored.
-#[inline(always)]
-fn rotate_symmetric<const K: usize>(r: &M3<K>, s: &M3<K>) -> M3<K> {
-    let p = r.mul_mat(s);
-    let (p, r) = (&p.m, &r.m);
-    macro_rules! e {
-        ($a:expr, $b:expr) => {
-            p[$a][0] * r[$b][0] + p[$a][1] * r[$b][1] + p[$a][2] * r[$b][2]
+        let tb = [t.cross(&b.row(0)), t.cross(&b.row(1)), t.cross(&b.row(2))];
+        // Row k of [t] c [t]^T is t x (row k of [t] c).
+        let (r0, r1, r2) = (t.cross(&tc.row(0)), t.cross(&tc.row(1)), t.cross(&tc.row(2)));
+        let a = BSym {
+            xx: a.xx + (tb[0].x + tb[0].x) + r0.x,
+            yy: a.yy + (tb[1].y + tb[1].y) + r1.y,
+            zz: a.zz + (tb[2].z + tb[2].z) + r2.z,
+            xy: a.xy + (tb[1].x + tb[0].y) + r0.y,
+            yz: a.yz + (tb[2].y + tb[1].z) + r1.z,
+            zx: a.zx + (tb[0].z + tb[2].x) + r2.x,
         };
+        Self { a, b: b + tc, c }
     }
-    let (xx, yy, zz, xy, yz, zx) = (e!(0, 0), e!(1, 1), e!(2, 2), e!(0, 1), e!(1, 2), e!(2, 0));
-    M3::from_rows([[xx, xy, zx], [xy, yy, yz], [zx, yz, zz]])
+
+    /// `self + o`, block by block.
+    #[inline(always)]
+    pub(crate) fn add(&self, o: &Self) -> Self {
+        Self { a: self.a.add(&o.a), b: self.b + o.b, c: self.c.add(&o.c) }
+    }
 }
 
 /// The base acceleration `[0; -g]` in every lane.
