@@ -7,8 +7,8 @@
 //! - [`BatchData`]: the preallocated workspace.
 //! - [`aba_batch`]: the articulated-body algorithm, lane `l` within
 //!   rounding of [`crate::aba`] on lane `l`'s inputs.
-//! - [`Lane`], [`V3`], [`M3`]: the lane types; [`sin_cos`] and
-//!   [`sin_cos_slice`], vector sines and cosines.
+//! - [`Lane`], [`V3`], [`M3`]: the lane types; [`sin_cos`], vector sines
+//!   and cosines.
 //!
 //! # Same bits whatever the batch
 //! Each lane performs the same floating-point operations whatever the batch
