@@ -43,6 +43,7 @@ fn _nac(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::nonlinear_effects, m)?)?;
     m.add_function(wrap_pyfunction!(model::crba, m)?)?;
     m.add_function(wrap_pyfunction!(model::aba, m)?)?;
+    m.add_function(wrap_pyfunction!(model::plant_aba, m)?)?;
     m.add_function(wrap_pyfunction!(model::coriolis_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(model::regressor, m)?)?;
     m.add_function(wrap_pyfunction!(model::slotine_li, m)?)?;

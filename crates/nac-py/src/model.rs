@@ -4,6 +4,7 @@
 
 use crate::convert::{Array1, Matrix, Vector, matrix_out, model_error, value_error, vector_out};
 use crate::input::{self, InputError};
+use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
 use nac_multibody::{Data, Model, ReferenceFrame, UrdfOptions};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -17,6 +18,17 @@ pub struct PyModel {
     pub(crate) data: Data,
     /// The `10 n` adaptation signal of `slotine_li_with_adjoint`.
     b: Vec<f64>,
+    /// The simulated plant's forward dynamics, built on the first
+    /// [`plant_aba`] call.
+    plant: Option<PlantKernel>,
+}
+
+/// `nac_multibody::batch`'s kernel on one lane (what `nac_control::Plant`
+/// steps with), its workspace and its input lanes.
+struct PlantKernel {
+    model: BatchModel<1>,
+    data: BatchData<1>,
+    lanes: [Vec<Lane<1>>; 3],
 }
 
 impl PyModel {
@@ -24,7 +36,23 @@ impl PyModel {
     pub(crate) fn new(model: Model) -> Self {
         let data = Data::new(&model);
         let b = vec![0.0; model.n_params()];
-        Self { model, data, b }
+        Self { model, data, b, plant: None }
+    }
+
+    /// The plant kernel with the model's current parameters: refilled in
+    /// place, rebuilt when the structure (gravity) changed.
+    fn plant_kernel(&mut self) -> PyResult<&mut PlantKernel> {
+        let refilled = match &mut self.plant {
+            Some(k) => k.model.set_lane(0, &self.model).is_ok(),
+            None => false,
+        };
+        if !refilled {
+            let model = BatchModel::new(std::slice::from_ref(&self.model)).map_err(value_error)?;
+            let n = self.model.nv();
+            let lanes = [vec![Lane([0.0]); n], vec![Lane([0.0]); n], vec![Lane([0.0]); n]];
+            self.plant = Some(PlantKernel { data: BatchData::new(&model), model, lanes });
+        }
+        Ok(self.plant.as_mut().expect("built above"))
     }
 
     fn frame(&self, name: &str) -> PyResult<nac_multibody::Frame> {
@@ -329,6 +357,41 @@ pub(crate) fn aba<'py>(
     let qdd =
         nac_multibody::aba(&m.model, &mut m.data, q.as_slice(), qd.as_slice(), tau.as_slice()).map_err(value_error)?;
     Ok(vector_out(py, qdd))
+}
+
+/// Forward dynamics as the simulated plant computes it (`nac.simulate`,
+/// nac-control's `Plant`): the lean articulated-body kernel of
+/// `nac_multibody::batch` on one lane. Within rounding of [`aba`] (tested to
+/// 1e-12 relative); a loop that steps with it reproduces `simulate`'s
+/// numbers exactly.
+#[pyfunction]
+pub(crate) fn plant_aba<'py>(
+    py: Python<'py>,
+    mut model: PyRefMut<'py, PyModel>,
+    q: &Bound<'py, PyAny>,
+    qd: &Bound<'py, PyAny>,
+    tau: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (q, qd, tau) = (Vector::new(q, "q")?, Vector::new(qd, "qd")?, Vector::new(tau, "tau")?);
+    let n = model.model.nv();
+    for (what, x) in [("q", &q), ("qd", &qd), ("tau", &tau)] {
+        input::check_vector(what, x.as_slice(), n)?;
+    }
+    let k = model.plant_kernel()?;
+    for (lane, x) in k.lanes.iter_mut().zip([q.as_slice(), qd.as_slice(), tau.as_slice()]) {
+        for (l, v) in lane.iter_mut().zip(x) {
+            *l = Lane([*v]);
+        }
+    }
+    let [lq, lqd, ltau] = &k.lanes;
+    let (qdd, failed) = aba_batch(&k.model, &mut k.data, lq, lqd, ltau).map_err(value_error)?;
+    let out: Vec<f64> = qdd.iter().map(|a| a.0[0]).collect();
+    if failed.contains(0) {
+        if let Some(e) = k.data.lane_error(0) {
+            return Err(value_error(e));
+        }
+    }
+    Ok(vector_out(py, &out))
 }
 
 /// The Christoffel-consistent Coriolis matrix `C(q, qd)`: `C(q, qd) qd` is

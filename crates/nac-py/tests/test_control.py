@@ -1,7 +1,7 @@
 """The adaptive controller and the simulator from Python: the control law
 and the natural step checked by hand, and a closed-loop trial run by
 `nac.simulate` (the Rust simulator) against the same trial run in a Python
-loop of `AdaptiveController.tick` with the plant stepped through `nac.aba`."""
+loop of `AdaptiveController.tick` with the plant stepped through `nac.plant_aba`."""
 
 import math
 import threading
@@ -77,7 +77,8 @@ def test_only_the_listed_links_adapt(wam):
 
 def python_loop(truth, ctrl, plant_rate=10000.0):
     """The closed loop of nac-control's `simulate` (ideal sensing, no delay,
-    semi-implicit Euler), written again in Python on the bindings."""
+    semi-implicit Euler), written again in Python on the bindings, stepping
+    with the plant's own forward dynamics (`plant_aba`)."""
     n = truth.nv
     control_rate = 1.0 / ctrl.dt
     substeps = round(plant_rate / control_rate)
@@ -97,7 +98,7 @@ def python_loop(truth, ctrl, plant_rate=10000.0):
         total += err2 * deg2_per_rad2
         count += n
         for _ in range(substeps):
-            qdd = nac.aba(truth, q, qd, u)
+            qdd = nac.plant_aba(truth, q, qd, u)
             qd = qd + dt_plant * qdd
             q = q + dt_plant * qd
     return {

@@ -131,6 +131,29 @@ def test_aba_inverts_rnea(wam):
         np.testing.assert_allclose(nac.aba(wam, q, qd, tau), qdd, rtol=1e-9, atol=1e-9)
 
 
+def test_plant_aba_agrees_with_aba_and_follows_the_model(wam):
+    # The plant's kernel (other operation order, fused multiply-adds, its own
+    # sines) agrees with the reference ABA to rounding, also after the
+    # parameters and gravity change.
+    model = wam
+    for step, (q, qd, tau) in enumerate(random_states(model.nv, 6, seed=21)):
+        if step == 2:
+            model.params = model.params * 1.5
+        if step == 4:
+            model.gravity = np.array([0.0, 3.0, -9.81])
+        want = nac.aba(model, q, qd, tau)
+        got = nac.plant_aba(model, q, qd, tau)
+        assert got.shape == want.shape and got.dtype == np.float64
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * max(1.0, np.abs(want).max()))
+    with pytest.raises(ValueError, match="`tau` has length 1"):
+        nac.plant_aba(model, np.zeros(model.nv), np.zeros(model.nv), np.zeros(1))
+    bad = model.params.copy()
+    bad[-10:] *= -1.0
+    model.params = bad
+    with pytest.raises(ValueError, match="articulated inertia"):
+        nac.plant_aba(model, np.zeros(model.nv), np.zeros(model.nv), np.zeros(model.nv))
+
+
 def test_mdot_minus_2c_is_skew(wam):
     # Mdot along the motion by central differences of crba.
     for q, qd, _ in random_states(wam.nv, 3, seed=13):

@@ -106,6 +106,11 @@ def crba(model: Model, q: ArrayLike) -> Matrix:
 def aba(model: Model, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
     """Forward dynamics ``qdd = M(q)^-1 (tau - C(q, qd) qd - g(q))`` (ABA), ``(n,)``."""
 
+def plant_aba(model: Model, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
+    """Forward dynamics as the simulated plant computes it (the lean batched
+    kernel on one lane, which ``simulate`` steps with), ``(n,)``: within
+    rounding of ``aba``; a loop built on it reproduces ``simulate`` exactly."""
+
 def coriolis_matrix(model: Model, q: ArrayLike, qd: ArrayLike) -> Matrix:
     """The Christoffel-consistent ``C(q, qd)``, ``(n, n)``: ``Mdot - 2 C`` is
     skew-symmetric."""
