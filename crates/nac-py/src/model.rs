@@ -386,10 +386,10 @@ pub(crate) fn plant_aba<'py>(
     let [lq, lqd, ltau] = &k.lanes;
     let (qdd, failed) = aba_batch(&k.model, &mut k.data, lq, lqd, ltau).map_err(value_error)?;
     let out: Vec<f64> = qdd.iter().map(|a| a.0[0]).collect();
-    if failed.contains(0) {
-        if let Some(e) = k.data.lane_error(0) {
-            return Err(value_error(e));
-        }
+    if failed.contains(0)
+        && let Some(e) = k.data.lane_error(0)
+    {
+        return Err(value_error(e));
     }
     Ok(vector_out(py, &out))
 }
