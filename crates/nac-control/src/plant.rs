@@ -31,6 +31,10 @@
 //! because it reads the joint's column of the articulated inertia instead
 //! of multiplying by `S`, keeps `A` and `C` as symmetric blocks, uses fused
 //! multiply-adds and computes the joints' sines and cosines as vectors.
+//! The fused multiply-adds are single instructions on x86-64 with FMA
+//! (x86-64-v3, found at run time); on an older x86 machine each one is a
+//! call of libm's `fma` (glibc's is correctly rounded, so the numbers are
+//! the same, but the plant is several times slower there).
 
 use crate::ControlError;
 use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
@@ -148,6 +152,8 @@ impl Plant {
         let n = model.nv();
         let z = || vec![0.0; n];
         let lanes = || vec![Lane::splat(0.0); n];
+        // A model always fits a batch with itself (the structure is compared
+        // bit for bit, NaN gravity included).
         let fd = BatchModel::new(std::slice::from_ref(&model)).expect("one model fits a batch of one");
         Self {
             data: Data::new(&model),

@@ -151,8 +151,9 @@ impl Joint {
     }
 
     /// The coordinate axis (0, 1, 2) the joint axis lies along, if any, and
-    /// the axis's sign: what [`Joint::transform`] specialises on (the
-    /// batched kernels reproduce its arithmetic).
+    /// the axis's sign: what [`Joint::transform`] specialises on (and the
+    /// batched kernel, which also reads such a joint's column of the
+    /// articulated inertia).
     #[inline]
     pub(crate) fn alignment(&self) -> (Option<usize>, f64) {
         let k = match self.alignment {

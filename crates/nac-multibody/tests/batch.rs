@@ -161,6 +161,25 @@ fn an_inconsistent_lane_fails_alone_with_the_scalar_error() {
 }
 
 #[test]
+fn a_model_always_fits_a_batch_with_itself() {
+    // Structure is compared bit for bit: NaN gravity (which `!=` never
+    // finds equal to itself) does not stop a model from batching with
+    // itself, and the plant built on it does not panic.
+    let mut odd = wam();
+    odd.set_gravity(nac_spatial::Vec3::new(0.0, f64::NAN, -9.81));
+    let mut batch = BatchModel::<2>::new(&[odd.clone(), odd.clone()]).unwrap();
+    batch.set_lane(1, &odd).unwrap();
+    let mut bd = BatchData::new(&batch);
+    let zero = vec![Lane::splat(0.0); odd.nv()];
+    let (qdd, _) = aba_batch(&batch, &mut bd, &zero, &zero, &zero).unwrap();
+    assert!(qdd.iter().any(|x| x.0[0].is_nan()));
+    // A different NaN payload is another gravity.
+    let mut other = odd.clone();
+    other.set_gravity(nac_spatial::Vec3::new(0.0, -f64::NAN, -9.81));
+    assert!(batch.set_lane(0, &other).is_err());
+}
+
+#[test]
 fn models_of_another_structure_are_refused() {
     let wam = wam();
     let other = branched(1);

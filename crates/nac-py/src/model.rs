@@ -362,8 +362,10 @@ pub(crate) fn aba<'py>(
 /// Forward dynamics as the simulated plant computes it (`nac.simulate`,
 /// nac-control's `Plant`): the lean articulated-body kernel of
 /// `nac_multibody::batch` on one lane. Within rounding of [`aba`] (tested to
-/// 1e-12 relative); a loop that steps with it reproduces `simulate`'s
-/// numbers exactly.
+/// 1e-12 relative). `tau` is the net joint torque: the plant subtracts its
+/// friction law from the applied torque first, so a loop that steps with
+/// this reproduces `simulate`'s numbers exactly for a truth model without
+/// joint friction.
 #[pyfunction]
 pub(crate) fn plant_aba<'py>(
     py: Python<'py>,

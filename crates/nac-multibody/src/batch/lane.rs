@@ -128,7 +128,7 @@ impl<const K: usize> V3<K> {
         self.z.0[l] = v.z;
     }
 
-    /// nalgebra's `Vector3::cross`.
+    /// The cross product, each component one fused multiply-add.
     #[inline(always)]
     pub fn cross(&self, b: &Self) -> Self {
         Self {
@@ -138,7 +138,7 @@ impl<const K: usize> V3<K> {
         }
     }
 
-    /// nalgebra's `Vector3::dot`: `(x x' + y y') + z z'`.
+    /// The dot product `fma(z, z', fma(y, y', x x'))`.
     #[inline(always)]
     pub fn dot(&self, b: &Self) -> Lane<K> {
         self.z.mul_add(b.z, self.y.mul_add(b.y, self.x * b.x))
@@ -268,19 +268,19 @@ impl<const K: usize> M3<K> {
         Self { m: [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]] }
     }
 
-    /// `M v` as nalgebra's `gemv` computes it.
+    /// `M v`, a dot product per row.
     #[inline(always)]
     pub fn mul_vec(&self, v: &V3<K>) -> V3<K> {
         V3 { x: self.row(0).dot(v), y: self.row(1).dot(v), z: self.row(2).dot(v) }
     }
 
-    /// `M^T v` as nalgebra's `tr_mul` computes it (a dot product per column).
+    /// `M^T v`, a dot product per column.
     #[inline(always)]
     pub fn tr_mul_vec(&self, v: &V3<K>) -> V3<K> {
         V3 { x: self.column(0).dot(v), y: self.column(1).dot(v), z: self.column(2).dot(v) }
     }
 
-    /// `A B` as nalgebra's `gemm` computes it (one `gemv` per column of `B`).
+    /// `A B`, one `M v` per column of `B`.
     #[inline(always)]
     pub fn mul_mat(&self, b: &Self) -> Self {
         Self::from_columns([self.mul_vec(&b.column(0)), self.mul_vec(&b.column(1)), self.mul_vec(&b.column(2))])

@@ -25,7 +25,7 @@
 //! revolute joint's column of the articulated inertia instead of
 //! multiplying by `S`, stores the blocks `A` and `C` as symmetric matrices,
 //! fuses multiply-adds, and computes sines and cosines as vectors
-//! ([`sin_cos`], within one unit in the last place of libm's). It agrees
+//! ([`sin_cos`], within one or two units in the last place of libm's). It agrees
 //! with [`crate::aba`] to rounding: tested to 1e-12 relative on random
 //! states of every bundled robot and of random trees; seen below 2e-15.
 //!

@@ -150,12 +150,14 @@ impl<const K: usize> BatchModel<K> {
 
 /// What differs between the structures of `a` and `b`, if anything: the
 /// number of joints, a parent, a joint's kind, axis or placement, gravity.
-/// Names, limits, frames and parameters may differ.
+/// Names, limits, frames and parameters may differ. Numbers are compared
+/// bit for bit, so that a model always fits a batch with itself, NaN
+/// gravity included.
 fn structure_difference(a: &Model, b: &Model) -> Option<String> {
     if a.nv() != b.nv() {
         return Some(format!("the number of joints ({} against {})", a.nv(), b.nv()));
     }
-    if a.gravity() != b.gravity() {
+    if !same_bits(a.gravity().as_slice(), b.gravity().as_slice()) {
         return Some("gravity".to_string());
     }
     for i in 0..a.nv() {
@@ -163,9 +165,18 @@ fn structure_difference(a: &Model, b: &Model) -> Option<String> {
         if a.parent(i) != b.parent(i) {
             return Some(format!("the parent of body {i}"));
         }
-        if ja.kind != jb.kind || ja.axis() != jb.axis() || ja.placement != jb.placement {
+        let (pa, pb) = (&ja.placement, &jb.placement);
+        let same_numbers = same_bits(ja.axis().as_slice(), jb.axis().as_slice())
+            && same_bits(pa.rot.as_slice(), pb.rot.as_slice())
+            && same_bits(pa.trans.as_slice(), pb.trans.as_slice());
+        if ja.kind != jb.kind || !same_numbers {
             return Some(format!("joint {i} (`{}`: kind, axis or placement)", ja.name));
         }
     }
     None
+}
+
+/// Whether `a` and `b` hold the same doubles, bit for bit.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }

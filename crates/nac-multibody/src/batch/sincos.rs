@@ -11,21 +11,26 @@
 //!    needs no float-to-integer conversion). `pi/2` is split into three
 //!    parts (fdlibm's `pio2_1`, `pio2_2` and `pio2_2t`: 33, 33 and 53
 //!    significant bits), each subtracted with a fused multiply-add; for
-//!    `|x| <= 1e5` (so `|k| < 2^17`) the first two products are exact and
-//!    `r` carries an error of about one unit in its last place.
+//!    `|x| <= 1e5` (so `|k| < 2^17`) the first step `x - k P1` is exact and
+//!    `r`, rounded twice and with no low-order tail carried on, has an error
+//!    of about one unit in its last place.
 //! 2. **Kernels** on `[-pi/4, pi/4]`: fdlibm's minimax polynomials
-//!    (`__kernel_sin`, degree 13 odd, and `__kernel_cos`, degree 14 even,
-//!    with its compensated `1 - r^2/2`), each below one unit in the last
-//!    place there (Sun Microsystems' fdlibm 5.3, `k_sin.c` and `k_cos.c`;
-//!    the coefficients below are theirs).
+//!    (`__kernel_sin`, degree 13 odd, and `__kernel_cos`, degree 14 even;
+//!    Sun Microsystems' fdlibm 5.3, `k_sin.c` and `k_cos.c`, whose
+//!    coefficients these are), each below one unit in the last place there,
+//!    with `1 - r^2/2` compensated as in FreeBSD msun's `k_cos.c`.
 //! 3. **Quadrant**: `(sin, cos)` of `x` is `(s, c)`, `(c, -s)`, `(-s, -c)` or
 //!    `(-c, s)` of `r` for `k mod 4 = 0, 1, 2, 3`.
 //!
 //! Lanes with `|x| > 1e5`, infinite or NaN go to libm, one at a time.
 //!
-//! The result differs from libm's by at most a unit or two in the last
-//! place (tested); it is the same on every machine and for every batch
-//! width, since each lane performs the same correctly rounded operations.
+//! The result is within one unit in the last place of glibc's `sin_cos` on
+//! a dense sweep of `[-40, 40]` rad (tested), and within two up to
+//! `|x| = 1e5` (an independent check with exact arithmetic found 2-ulp
+//! differences near `x = 2397` and `x = -49483`, 1.6 ulp from the exact
+//! value, since `r` carries no tail). It is the same on every machine and
+//! for every batch width, since each lane performs the same correctly
+//! rounded operations.
 
 // The constants are written with fdlibm's published digits, more than a
 // double holds; each rounds to the intended double.
@@ -37,12 +42,13 @@ use std::f64::consts::FRAC_2_PI;
 /// `1.5 * 2^52`: adding it rounds a double of magnitude below `2^51` to an
 /// integer, kept in the sum's low mantissa bits.
 const ROUND: f64 = 6_755_399_441_055_744.0;
-/// `pi/2 = P1 + P2 + P3` to about 2^-160 (fdlibm's `pio2_1`, `pio2_2`,
+/// `pi/2 = P1 + P2 + P3` to about 1e-37 (fdlibm's `pio2_1`, `pio2_2`,
 /// `pio2_2t`).
 const P1: f64 = 1.570_796_326_734_125_614_17e+00;
 const P2: f64 = 6.077_100_506_303_965_976_60e-11;
 const P3: f64 = 2.022_266_248_795_950_631_54e-21;
-/// Above this magnitude the reduction's products are no longer exact.
+/// Above this magnitude `x - k P1` is no longer exact (`k P1` needs more
+/// than 53 bits).
 const LIMIT: f64 = 1.0e5;
 
 /// `sin r ~ r + r^3 (S1 + r^2 S2 + ... + r^10 S6)` on `[-pi/4, pi/4]` (fdlibm).

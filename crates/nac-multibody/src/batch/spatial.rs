@@ -132,7 +132,8 @@ pub(crate) struct BSym<const K: usize> {
 }
 
 impl<const K: usize> BSym<K> {
-    /// Writes the symmetric part's upper triangle of `m` into lane `l`.
+    /// Writes entries (0,0), (1,1), (2,2), (0,1), (1,2), (2,0) of `m` (a
+    /// symmetric matrix) into lane `l`.
     fn set_lane(&mut self, l: usize, m: &nac_spatial::Mat3) {
         self.xx.0[l] = m[(0, 0)];
         self.yy.0[l] = m[(1, 1)];

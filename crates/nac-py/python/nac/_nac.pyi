@@ -109,7 +109,9 @@ def aba(model: Model, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
 def plant_aba(model: Model, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Vector:
     """Forward dynamics as the simulated plant computes it (the lean batched
     kernel on one lane, which ``simulate`` steps with), ``(n,)``: within
-    rounding of ``aba``; a loop built on it reproduces ``simulate`` exactly."""
+    rounding of ``aba``. ``tau`` is the net torque (the plant subtracts its
+    friction law first), so a loop built on it reproduces ``simulate``
+    exactly for a truth model without joint friction."""
 
 def coriolis_matrix(model: Model, q: ArrayLike, qd: ArrayLike) -> Matrix:
     """The Christoffel-consistent ``C(q, qd)``, ``(n, n)``: ``Mdot - 2 C`` is
