@@ -37,7 +37,7 @@
 //! the same, but the plant is several times slower there).
 
 use crate::ControlError;
-use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
+use nac_multibody::batch::SingleLaneAba;
 use nac_multibody::{Data, DynamicsError, Model, kinetic_energy, potential_energy};
 
 /// Which state the dynamics are evaluated at.
@@ -126,12 +126,10 @@ impl PlantFriction {
 pub struct Plant {
     model: Model,
     data: Data,
-    /// The forward dynamics: the model as a batch of one lane, its
-    /// workspace, and the lane vectors of `q`, `qd` and the net torque, and `qdd`.
-    fd: BatchModel<1>,
-    fd_data: BatchData<1>,
-    fd_in: [Vec<Lane<1>>; 3],
-    fd_qdd: Vec<f64>,
+    /// The forward dynamics (the batched kernel on one lane).
+    fd: SingleLaneAba,
+    /// The net torque `u - tau_f(qd)` when the model has friction.
+    net: Vec<f64>,
     integrator: Integrator,
     friction: PlantFriction,
     has_friction: bool,
@@ -151,16 +149,13 @@ impl Plant {
     pub fn new(model: Model, integrator: Integrator) -> Self {
         let n = model.nv();
         let z = || vec![0.0; n];
-        let lanes = || vec![Lane::splat(0.0); n];
         // A model always fits a batch with itself (the structure is compared
         // bit for bit, NaN gravity included).
-        let fd = BatchModel::new(std::slice::from_ref(&model)).expect("one model fits a batch of one");
+        let fd = SingleLaneAba::new(&model).expect("one model fits a batch of one");
         Self {
             data: Data::new(&model),
-            fd_data: BatchData::new(&fd),
             fd,
-            fd_in: [lanes(), lanes(), lanes()],
-            fd_qdd: z(),
+            net: z(),
             has_friction: model.has_friction(),
             model,
             integrator,
@@ -271,35 +266,24 @@ impl Plant {
         }
     }
 
-    /// `FD(q, qd, u - tau_f(qd))` into `fd_qdd`.
+    /// `FD(q, qd, u - tau_f(qd))` into `self.fd.qdd()`.
     fn forward(&mut self, q_src: Src, u: &[f64]) -> Result<(), DynamicsError> {
-        let n = self.model.nv();
-        if u.len() != n {
-            return Err(DynamicsError::Dimension { what: "tau", expected: n, got: u.len() });
-        }
         let (q, qd) = match q_src {
             Src::State => (&self.q, &self.qd),
             Src::Tmp => (&self.q_tmp, &self.v_tmp),
         };
-        let [lq, lqd, ltau] = &mut self.fd_in;
-        for j in 0..n {
-            lq[j] = Lane([q[j]]);
-            lqd[j] = Lane([qd[j]]);
-            ltau[j] = Lane([if self.has_friction {
+        // (A `u` of the wrong length goes to the kernel as it is, which
+        // refuses it with `Dimension { what: "tau" }`.)
+        if self.has_friction && u.len() == self.net.len() {
+            for j in 0..self.model.nv() {
                 let p = self.model.joint_params(j);
-                u[j] - self.friction.torque(p.viscous, p.coulomb, qd[j])
-            } else {
-                u[j]
-            }]);
+                self.net[j] = u[j] - self.friction.torque(p.viscous, p.coulomb, qd[j]);
+            }
+            self.fd.aba(q, qd, &self.net)?;
+        } else {
+            self.fd.aba(q, qd, u)?;
         }
-        let (qdd, failed) = aba_batch(&self.fd, &mut self.fd_data, lq, lqd, ltau)?;
-        for (o, a) in self.fd_qdd.iter_mut().zip(qdd) {
-            *o = a.0[0];
-        }
-        match self.fd_data.lane_error(0) {
-            Some(e) if failed.contains(0) => Err(e),
-            _ => Ok(()),
-        }
+        Ok(())
     }
 
     /// The integrator.
@@ -360,7 +344,7 @@ impl Plant {
             return Err(DynamicsError::Dimension { what: "tau", expected: self.model.nv(), got: u.len() });
         }
         self.forward(Src::State, u)?;
-        Ok(&self.fd_qdd)
+        Ok(self.fd.qdd())
     }
 
     /// Total mechanical energy `T + U` at the current state.
@@ -381,7 +365,7 @@ impl Plant {
         match self.integrator {
             Integrator::SemiImplicitEuler => {
                 self.forward(Src::State, u)?;
-                self.qdd.copy_from_slice(&self.fd_qdd);
+                self.qdd.copy_from_slice(self.fd.qdd());
                 for i in 0..n {
                     self.qd[i] += dt * self.qdd[i];
                     self.q[i] += dt * self.qd[i];
@@ -401,7 +385,7 @@ impl Plant {
                         Src::Tmp
                     };
                     self.forward(src, u)?;
-                    self.k_v[stage].copy_from_slice(&self.fd_qdd);
+                    self.k_v[stage].copy_from_slice(self.fd.qdd());
                     let vs = if stage == 0 { &self.qd } else { &self.v_tmp };
                     self.k_q[stage].copy_from_slice(vs);
                 }

@@ -4,7 +4,7 @@
 
 use crate::convert::{Array1, Matrix, Vector, matrix_out, model_error, value_error, vector_out};
 use crate::input::{self, InputError};
-use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
+use nac_multibody::batch::SingleLaneAba;
 use nac_multibody::{Data, Model, ReferenceFrame, UrdfOptions};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -20,15 +20,7 @@ pub struct PyModel {
     b: Vec<f64>,
     /// The simulated plant's forward dynamics, built on the first
     /// [`plant_aba`] call.
-    plant: Option<PlantKernel>,
-}
-
-/// `nac_multibody::batch`'s kernel on one lane (what `nac_control::Plant`
-/// steps with), its workspace and its input lanes.
-struct PlantKernel {
-    model: BatchModel<1>,
-    data: BatchData<1>,
-    lanes: [Vec<Lane<1>>; 3],
+    plant: Option<SingleLaneAba>,
 }
 
 impl PyModel {
@@ -39,20 +31,14 @@ impl PyModel {
         Self { model, data, b, plant: None }
     }
 
-    /// The plant kernel with the model's current parameters: refilled in
-    /// place, rebuilt when the structure (gravity) changed.
-    fn plant_kernel(&mut self) -> PyResult<&mut PlantKernel> {
-        let refilled = match &mut self.plant {
-            Some(k) => k.model.set_lane(0, &self.model).is_ok(),
-            None => false,
-        };
-        if !refilled {
-            let model = BatchModel::new(std::slice::from_ref(&self.model)).map_err(value_error)?;
-            let n = self.model.nv();
-            let lanes = [vec![Lane([0.0]); n], vec![Lane([0.0]); n], vec![Lane([0.0]); n]];
-            self.plant = Some(PlantKernel { data: BatchData::new(&model), model, lanes });
+    /// The plant kernel with the model's current parameters (refilled in
+    /// place, or rebuilt when the structure, e.g. gravity, changed).
+    fn plant_kernel(&mut self) -> PyResult<&mut SingleLaneAba> {
+        match &mut self.plant {
+            Some(k) => k.set_model(&self.model).map_err(value_error)?,
+            None => self.plant = Some(SingleLaneAba::new(&self.model).map_err(value_error)?),
         }
-        Ok(self.plant.as_mut().expect("built above"))
+        Ok(self.plant.as_mut().expect("set above"))
     }
 
     fn frame(&self, name: &str) -> PyResult<nac_multibody::Frame> {
@@ -375,25 +361,8 @@ pub(crate) fn plant_aba<'py>(
     tau: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (q, qd, tau) = (Vector::new(q, "q")?, Vector::new(qd, "qd")?, Vector::new(tau, "tau")?);
-    let n = model.model.nv();
-    for (what, x) in [("q", &q), ("qd", &qd), ("tau", &tau)] {
-        input::check_vector(what, x.as_slice(), n)?;
-    }
-    let k = model.plant_kernel()?;
-    for (lane, x) in k.lanes.iter_mut().zip([q.as_slice(), qd.as_slice(), tau.as_slice()]) {
-        for (l, v) in lane.iter_mut().zip(x) {
-            *l = Lane([*v]);
-        }
-    }
-    let [lq, lqd, ltau] = &k.lanes;
-    let (qdd, failed) = aba_batch(&k.model, &mut k.data, lq, lqd, ltau).map_err(value_error)?;
-    let out: Vec<f64> = qdd.iter().map(|a| a.0[0]).collect();
-    if failed.contains(0)
-        && let Some(e) = k.data.lane_error(0)
-    {
-        return Err(value_error(e));
-    }
-    Ok(vector_out(py, &out))
+    let qdd = model.plant_kernel()?.aba(q.as_slice(), qd.as_slice(), tau.as_slice()).map_err(value_error)?;
+    Ok(vector_out(py, qdd))
 }
 
 /// The Christoffel-consistent Coriolis matrix `C(q, qd)`: `C(q, qd) qd` is

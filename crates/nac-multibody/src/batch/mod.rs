@@ -7,6 +7,7 @@
 //! - [`BatchData`]: the preallocated workspace.
 //! - [`aba_batch`]: the articulated-body algorithm, lane `l` within
 //!   rounding of [`crate::aba`] on lane `l`'s inputs.
+//! - [`SingleLaneAba`]: the kernel for one trial, on slices.
 //! - [`Lane`], [`V3`], [`M3`]: the lane types; [`sin_cos`], vector sines
 //!   and cosines.
 //!
@@ -54,9 +55,11 @@ mod aba;
 pub mod lane;
 mod model;
 mod sincos;
+mod single;
 mod spatial;
 
 pub use aba::{BatchData, LaneMask, aba_batch};
 pub use lane::{Lane, M3, V3};
 pub use model::{BatchError, BatchModel};
 pub use sincos::sin_cos;
+pub use single::SingleLaneAba;
