@@ -102,9 +102,10 @@ struct SweepArgs {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Trials stepped together on the batched plant, one per SIMD lane
-    /// (1 = scalar plant; 2, 4, 8 or 16). Results are identical for every width.
-    #[arg(long, default_value_t = nac_experiments::DEFAULT_BATCH)]
-    batch: usize,
+    /// (1 = scalar plant; 2, 4, 8 or 16; default: 8 where the CPU has
+    /// AVX-512, else 4). Results are identical for every width.
+    #[arg(long)]
+    batch: Option<usize>,
     /// Run only shard K of N (round-robin split of the trials), into OUT/shards/K-of-N.
     #[arg(long)]
     shard: Option<Shard>,
@@ -122,9 +123,10 @@ struct ReproduceArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Trials stepped together on the batched plant, one per SIMD lane
-    /// (1 = scalar plant; 2, 4, 8 or 16). Results are identical for every width.
-    #[arg(long, default_value_t = nac_experiments::DEFAULT_BATCH)]
-    batch: usize,
+    /// (1 = scalar plant; 2, 4, 8 or 16; default: 8 where the CPU has
+    /// AVX-512, else 4). Results are identical for every width.
+    #[arg(long)]
+    batch: Option<usize>,
     /// Override the number of random draws per case.
     #[arg(long)]
     draws: Option<usize>,
@@ -333,7 +335,7 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
                 sweep_one(
                     &exp,
                     &out,
-                    &RunOptions { threads: a.threads, shard: a.shard, batch: Some(a.batch), max_new_trials: None },
+                    &RunOptions { threads: a.threads, shard: a.shard, batch: a.batch, max_new_trials: None },
                 )?;
             }
             if let Some(exp) = a.select.bad_prior()? {
@@ -447,7 +449,7 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         let t = sweep_one(
             &exp,
             &out,
-            &RunOptions { threads: a.threads, shard: None, batch: Some(a.batch), max_new_trials: None },
+            &RunOptions { threads: a.threads, shard: None, batch: a.batch, max_new_trials: None },
         )?;
         timings.push((exp.name.clone(), t));
     }
@@ -466,13 +468,14 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         md += &format!("| {name} | {t:.1} |\n");
     }
     let sweeps: f64 = timings.iter().map(|(_, t)| t).sum();
+    let width = a.batch.unwrap_or_else(nac_experiments::default_batch);
     md += &format!(
         "\nSweeps {sweeps:.1} s, total {:.1} s on {threads} worker threads, batch width {}{} (sweeps resume: a rerun only runs missing trials, so this is the time of this invocation).\n",
         start.elapsed().as_secs_f64(),
-        a.batch,
+        width,
         if a.quick { ", --quick" } else { "" }
     );
-    println!("sweep times (batch width {}, {threads} worker threads):", a.batch);
+    println!("sweep times (batch width {width}, {threads} worker threads):");
     for (name, t) in &timings {
         println!("  {name:>8}: {t:7.1} s");
     }

@@ -14,10 +14,10 @@
 use crate::ControlError;
 use crate::controller::AdaptiveController;
 use crate::plant::{Integrator, Plant, PlantFriction};
-use crate::simulate::{Episode, SimConfig, SimOutcome, substeps};
+use crate::simulate::{Episode, SimConfig, SimOutcome, TickStart, substeps};
 use crate::trajectory::Reference;
 use nac_multibody::DynamicsError;
-use nac_multibody::batch::{BatchData, BatchModel, Lane, LaneMask, aba_batch};
+use nac_multibody::batch::{BatchData, BatchModel, Lane, LaneMask, SlotineLiBatch, aba_batch};
 use std::time::Instant;
 
 /// The true robots of `K` trials: one mechanism, each lane with its own
@@ -322,17 +322,61 @@ pub fn simulate_batch<const K: usize>(
         batch.freeze(l);
     }
     let max_ticks = runs.iter().map(|r| r.ticks).max().unwrap_or(0);
+    let mut slotine = ControllerBatch::<K>::new(controllers)?;
+    let mut ticks: Vec<Option<(TickStart, LaneTick)>> = (0..lanes).map(|_| None).collect();
     for k in 0..max_ticks {
+        // Each running trial's tick up to its controller's Slotine-Li
+        // torque, which is left to one batched call for all of them.
         for l in 0..lanes {
+            ticks[l] = None;
             if !running[l] {
                 continue;
             }
-            let go_on = k < runs[l].ticks && {
+            let start = if k < runs[l].ticks {
                 batch.state(l, &mut q, &mut qd);
                 plants[l].set_state(&q, &qd);
-                runs[l].control_tick(k, &mut plants[l], &mut controllers[l])
+                runs[l].tick_begin(k, &mut plants[l], &controllers[l])
+            } else {
+                None
             };
-            if go_on {
+            let Some(start) = start else {
+                running[l] = false;
+                batch.freeze(l);
+                continue;
+            };
+            let (mq, mqd) = runs[l].measured(&plants[l]);
+            let (qdd, desired) = runs[l].controller_inputs();
+            let lane = match controllers[l].begin(mq, mqd, qdd, desired) {
+                Err(e) => LaneTick::Failed(e),
+                Ok(false) => LaneTick::Computed,
+                Ok(true) if slotine.fits[l] => {
+                    slotine.load(l, &controllers[l], mq, mqd);
+                    LaneTick::Batched
+                }
+                Ok(true) => LaneTick::Own,
+            };
+            ticks[l] = Some((start, lane));
+        }
+        if ticks.iter().flatten().any(|(_, lane)| matches!(lane, LaneTick::Batched)) {
+            slotine.compute()?;
+        }
+        // The rest of each tick.
+        for l in 0..lanes {
+            let Some((start, lane)) = ticks[l].take() else {
+                continue;
+            };
+            let (mq, mqd) = runs[l].measured(&plants[l]);
+            let c = &mut controllers[l];
+            let outcome = match lane {
+                LaneTick::Failed(e) => Err(e),
+                LaneTick::Computed => c.complete(mq, mqd),
+                LaneTick::Own => c.run_slotine_li(mq, mqd).and_then(|()| c.complete(mq, mqd)),
+                LaneTick::Batched => {
+                    slotine.store(l, c);
+                    c.complete(mq, mqd)
+                }
+            };
+            if runs[l].tick_end(k, &mut plants[l], start, outcome) {
                 batch.set_torque(l, &runs[l].held);
             } else {
                 running[l] = false;
@@ -366,4 +410,73 @@ pub fn simulate_batch<const K: usize>(
     }
     let wall = start.elapsed().as_secs_f64() / lanes as f64;
     Ok(runs.into_iter().enumerate().map(|(l, run)| run.finish(&plants[l], &controllers[l], wall)).collect())
+}
+
+/// Where a lane's control tick stands between its two halves.
+enum LaneTick {
+    /// The controller failed in its first half.
+    Failed(ControlError),
+    /// The torque is computed (computed-torque control).
+    Computed,
+    /// The Slotine-Li torque is in the batch.
+    Batched,
+    /// The Slotine-Li torque is to be computed on the controller's own
+    /// kernel (its estimate does not share the batch's structure).
+    Own,
+}
+
+/// The Slotine-Li torques and adaptation signals of the `K` controllers of
+/// a batch in one call of the batched kernel. A lane gives the same bits as
+/// the controller's own one-lane kernel, so batching the controllers
+/// changes no number.
+struct ControllerBatch<const K: usize> {
+    model: BatchModel<K>,
+    work: SlotineLiBatch<K>,
+    /// Whether controller `l`'s estimate has the batch's structure.
+    fits: Vec<bool>,
+    /// `q`, `qd`, `v`, `a`, `r` as lane vectors.
+    inputs: [Vec<Lane<K>>; 5],
+}
+
+impl<const K: usize> ControllerBatch<K> {
+    fn new(controllers: &[AdaptiveController]) -> Result<Self, ControlError> {
+        let model = BatchModel::<K>::new(std::slice::from_ref(controllers[0].estimate()))?;
+        let fits = controllers.iter().map(|c| model.fits(c.estimate())).collect();
+        let n = model.nv();
+        Ok(Self {
+            work: SlotineLiBatch::new(&model),
+            model,
+            fits,
+            inputs: std::array::from_fn(|_| vec![Lane::splat(0.0); n]),
+        })
+    }
+
+    /// Lane `l` takes controller `c`'s estimate and pending inputs, with the
+    /// measured state `q`, `qd`.
+    fn load(&mut self, l: usize, c: &AdaptiveController, q: &[f64], qd: &[f64]) {
+        let (estimate, v, a, r) = c.slotine_li_inputs();
+        self.work.set_lane(l, estimate);
+        for (lane, x) in self.inputs.iter_mut().zip([q, qd, v, a, r]) {
+            for (dst, src) in lane.iter_mut().zip(x) {
+                dst.0[l] = *src;
+            }
+        }
+    }
+
+    fn compute(&mut self) -> Result<(), ControlError> {
+        let [q, qd, v, a, r] = &self.inputs;
+        self.work.compute(&self.model, q, qd, v, a, r)?;
+        Ok(())
+    }
+
+    /// Lane `l`'s torque and `b` into controller `c`.
+    fn store(&self, l: usize, c: &mut AdaptiveController) {
+        let (u, b) = c.slotine_li_outputs();
+        for (dst, src) in u.iter_mut().zip(self.work.tau()) {
+            *dst = src.0[l];
+        }
+        for (j, dst) in b.iter_mut().enumerate() {
+            *dst = self.work.b(j / 10, j % 10).0[l];
+        }
+    }
 }

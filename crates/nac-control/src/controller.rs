@@ -24,6 +24,7 @@ use crate::composite::Composite;
 use crate::indirect::{Indirect, IndirectSettings};
 use crate::lyapunov::solve_lyapunov;
 use crate::trajectory::Desired;
+use nac_multibody::batch::SingleLaneSlotineLi;
 use nac_multibody::{Data, DynamicsError, Model, SignFunction, mass_matrix_solve, rnea, slotine_li_with_adjoint};
 use nalgebra::DMatrix;
 
@@ -154,6 +155,11 @@ pub struct AdaptiveController {
     /// The indirect scheme, which replaces the adaptation law (`None`: the
     /// law adapts).
     indirect: Option<Box<Indirect>>,
+    /// The Slotine-Li torque and `b`, one lane of the batched kernel.
+    slotine: SingleLaneSlotineLi,
+    /// Whether [`AdaptiveController::begin`] left the Slotine-Li torque to
+    /// be computed and finished.
+    slotine_pending: bool,
 }
 
 fn positive(what: &'static str, x: f64) -> Result<f64, ControlError> {
@@ -215,6 +221,7 @@ impl AdaptiveController {
         };
         let compensate_friction = adaptation.adapts_friction() || estimate.has_friction();
         let needs_signs = adaptation.adapts_joints() || estimate.has_friction();
+        let slotine = SingleLaneSlotineLi::new(&estimate)?;
         Ok(Self {
             law,
             resolved,
@@ -236,6 +243,8 @@ impl AdaptiveController {
             sign: Self::DEFAULT_FRICTION_SIGN,
             composite: None,
             indirect: None,
+            slotine,
+            slotine_pending: false,
         })
     }
 
@@ -365,20 +374,10 @@ impl AdaptiveController {
     /// [`ControlError::LeftCone`] (natural law, exact step), or a dynamics
     /// error for wrong input lengths.
     pub fn tick(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<&[f64], ControlError> {
-        self.compute(q, qd, qdd, desired)?;
-        if let Some(ind) = &mut self.indirect {
-            ind.tick(&mut self.estimate, &mut self.adaptation, &mut self.data, q, qd)?;
-            ind.hold(&self.u);
-            return Ok(&self.u);
+        if self.begin(q, qd, qdd, desired)? {
+            self.run_slotine_li(q, qd)?;
         }
-        if let Some(c) = &mut self.composite {
-            c.add_to_signal(&self.estimate, &mut self.data, q, qd, &mut self.b)?;
-        }
-        self.adaptation.update(&self.b, self.dt, &mut self.estimate)?;
-        if let Some(c) = &mut self.composite {
-            c.hold(&self.u);
-        }
-        Ok(&self.u)
+        self.complete(q, qd)
     }
 
     /// The torque and `b` for this state, without adapting.
@@ -386,7 +385,29 @@ impl AdaptiveController {
     /// # Errors
     /// As [`AdaptiveController::tick`].
     pub fn compute(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], desired: &Desired) -> Result<(), ControlError> {
+        if self.begin(q, qd, qdd, desired)? {
+            self.run_slotine_li(q, qd)?;
+        }
+        self.finish_torque(qd)
+    }
+
+    /// The first part of a tick: checks the inputs and forms the errors and
+    /// friction signs; for Slotine-Li control, the reference velocity `v`,
+    /// acceleration `a` and sliding variable `r`, and returns `true`: the
+    /// torque `Y(q, qd, a, v) Phi_hat` and `b = Y^T r` are then to be
+    /// computed ([`AdaptiveController::run_slotine_li`], or a batch of
+    /// controllers at once) before [`AdaptiveController::complete`] or
+    /// [`AdaptiveController::finish_torque`]. Computed-torque control is
+    /// computed here whole (`false`).
+    pub(crate) fn begin(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        desired: &Desired,
+    ) -> Result<bool, ControlError> {
         let n = self.estimate.nv();
+        self.slotine_pending = false;
         for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd), ("q_d", &desired.q[..]), ("qd_d", &desired.qd[..])] {
             if x.len() != n {
                 return Err(DynamicsError::Dimension { what, expected: n, got: x.len() }.into());
@@ -410,39 +431,13 @@ impl AdaptiveController {
                     // a - lambda r
                     self.a[i] = desired.qdd[i] - l * self.ed[i] - l * self.r[i];
                 }
-                let tau = slotine_li_with_adjoint(
-                    &self.estimate,
-                    &mut self.data,
-                    q,
-                    qd,
-                    &self.v,
-                    &self.a,
-                    &self.r,
-                    &mut self.b[..10 * n],
-                )?;
-                self.u.copy_from_slice(tau);
-                self.joint_signal(qd, JointSignal::SlotineLi);
             }
-            Resolved::Diagonal { k, lambda } => {
+            Resolved::Diagonal { lambda, .. } => {
                 for i in 0..n {
                     self.v[i] = desired.qd[i] - lambda[i] * self.e[i];
                     self.a[i] = desired.qdd[i] - lambda[i] * self.ed[i];
                     self.r[i] = self.ed[i] + lambda[i] * self.e[i];
                 }
-                let tau = slotine_li_with_adjoint(
-                    &self.estimate,
-                    &mut self.data,
-                    q,
-                    qd,
-                    &self.v,
-                    &self.a,
-                    &self.r,
-                    &mut self.b[..10 * n],
-                )?;
-                for i in 0..n {
-                    self.u[i] = tau[i] - k[i] * self.r[i];
-                }
-                self.joint_signal(qd, JointSignal::SlotineLi);
             }
             Resolved::ComputedTorque { kp, kv, p_lower } => {
                 for i in 0..n {
@@ -476,7 +471,67 @@ impl AdaptiveController {
                     &mut self.b[..10 * n],
                 )?;
                 self.joint_signal(qd, JointSignal::ComputedTorque(qdd));
+                return Ok(false);
             }
+        }
+        self.slotine_pending = true;
+        Ok(true)
+    }
+
+    /// `Y(q, qd, a, v) Phi_hat` into the torque and `Y^T r` into the link
+    /// part of `b`, on this controller's own one-lane kernel (the same bits
+    /// as its lane in a batch).
+    pub(crate) fn run_slotine_li(&mut self, q: &[f64], qd: &[f64]) -> Result<(), ControlError> {
+        let n = self.estimate.nv();
+        let tau = self.slotine.compute(&self.estimate, q, qd, &self.v, &self.a, &self.r, &mut self.b[..10 * n])?;
+        self.u.copy_from_slice(tau);
+        Ok(())
+    }
+
+    /// The inputs of the pending Slotine-Li computation (after
+    /// [`AdaptiveController::begin`] returned `true`): the estimate and
+    /// `v`, `a`, `r`.
+    pub(crate) fn slotine_li_inputs(&self) -> (&Model, &[f64], &[f64], &[f64]) {
+        (&self.estimate, &self.v, &self.a, &self.r)
+    }
+
+    /// Where a batch writes the pending Slotine-Li results: the torque, and
+    /// the link part of `b` (length `10 n`).
+    pub(crate) fn slotine_li_outputs(&mut self) -> (&mut [f64], &mut [f64]) {
+        let n = self.estimate.nv();
+        (&mut self.u, &mut self.b[..10 * n])
+    }
+
+    /// The rest of a tick after the torque and `b`: the adaptation (or the
+    /// indirect scheme, or the composite term); returns the torque.
+    pub(crate) fn complete(&mut self, q: &[f64], qd: &[f64]) -> Result<&[f64], ControlError> {
+        self.finish_torque(qd)?;
+        if let Some(ind) = &mut self.indirect {
+            ind.tick(&mut self.estimate, &mut self.adaptation, &mut self.data, q, qd)?;
+            ind.hold(&self.u);
+            return Ok(&self.u);
+        }
+        if let Some(c) = &mut self.composite {
+            c.add_to_signal(&self.estimate, &mut self.data, q, qd, &mut self.b)?;
+        }
+        self.adaptation.update(&self.b, self.dt, &mut self.estimate)?;
+        if let Some(c) = &mut self.composite {
+            c.hold(&self.u);
+        }
+        Ok(&self.u)
+    }
+
+    /// The torque's last terms: the diagonal gains' `- K r` and the joint
+    /// part of `b` (Slotine-Li), friction compensation, the finiteness check.
+    fn finish_torque(&mut self, qd: &[f64]) -> Result<(), ControlError> {
+        let n = self.estimate.nv();
+        if std::mem::take(&mut self.slotine_pending) {
+            if let Resolved::Diagonal { k, .. } = &self.resolved {
+                for i in 0..n {
+                    self.u[i] -= k[i] * self.r[i];
+                }
+            }
+            self.joint_signal(qd, JointSignal::SlotineLi);
         }
         if self.compensate_friction {
             // u += Fv_hat qd + Fc_hat s(qd), the joint_regressor's friction columns.

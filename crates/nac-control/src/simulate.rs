@@ -262,6 +262,17 @@ pub(crate) struct Episode<'a> {
     measured_qd: Vec<f64>,
 }
 
+/// What the first part of a control tick hands to the second.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TickStart {
+    t: f64,
+    err2: f64,
+    inconsistent: bool,
+    recording: bool,
+    divergence: f64,
+    param_error: f64,
+}
+
 impl<'a> Episode<'a> {
     /// Checks the settings and puts the plant at rest on the trajectory
     /// (`q = q_d(0)`, `qd = qd_d(0)`).
@@ -347,6 +358,34 @@ impl<'a> Episode<'a> {
     /// run goes on (then the plant is to hold [`Episode::held`] for the
     /// next `substeps` steps); otherwise the termination is set.
     pub(crate) fn control_tick(&mut self, k: usize, plant: &mut Plant, controller: &mut AdaptiveController) -> bool {
+        let Some(tick) = self.tick_begin(k, plant, controller) else {
+            return false;
+        };
+        let (q, qd) = self.measured(plant);
+        let outcome = controller.tick(q, qd, &self.qdd, &self.desired);
+        self.tick_end(k, plant, tick, outcome)
+    }
+
+    /// The measured state the controller sees this tick (after
+    /// [`Episode::tick_begin`]): the sensor's, or the plant's own.
+    pub(crate) fn measured<'s>(&'s self, plant: &'s Plant) -> (&'s [f64], &'s [f64]) {
+        if self.sensor.is_some() { (&self.measured_q, &self.measured_qd) } else { (plant.q(), plant.qd()) }
+    }
+
+    /// The reference and desired state, the qdd the controller is given.
+    pub(crate) fn controller_inputs(&self) -> (&[f64], &Desired) {
+        (&self.qdd, &self.desired)
+    }
+
+    /// Tick `k` up to the controller: the reference, the divergence checks,
+    /// the metrics of the estimate before it adapts, the plant's acceleration
+    /// where needed, the measurement. `None` if the trial stops here.
+    pub(crate) fn tick_begin(
+        &mut self,
+        k: usize,
+        plant: &mut Plant,
+        controller: &AdaptiveController,
+    ) -> Option<TickStart> {
         let n = self.n;
         let config = self.config;
         let t = self.time(k);
@@ -362,7 +401,7 @@ impl<'a> Episode<'a> {
         }
         if !err2.is_finite() || !qd.iter().all(|x| x.is_finite()) {
             self.termination = Termination::Diverged { t, reason: "the plant state is not finite".into() };
-            return false;
+            return None;
         }
         if worst > config.max_tracking_error {
             self.termination = Termination::Diverged {
@@ -373,7 +412,7 @@ impl<'a> Episode<'a> {
                     config.max_tracking_error.to_degrees()
                 ),
             };
-            return false;
+            return None;
         }
         // The estimate this tick uses, before the tick adapts it.
         let inconsistent = !controller.adaptation().all_consistent();
@@ -392,20 +431,31 @@ impl<'a> Episode<'a> {
                 Ok(a) => self.qdd.copy_from_slice(a),
                 Err(e) => {
                     self.termination = Termination::Diverged { t, reason: format!("plant: {e}") };
-                    return false;
+                    return None;
                 }
             }
         }
-        let (q, qd) = match self.sensor.as_mut() {
-            Some(s) => {
-                let (mq, mqd) = s.measure(plant.q(), plant.qd());
-                self.measured_q.copy_from_slice(mq);
-                self.measured_qd.copy_from_slice(mqd);
-                (&self.measured_q[..], &self.measured_qd[..])
-            }
-            None => (plant.q(), plant.qd()),
-        };
-        match controller.tick(q, qd, &self.qdd, &self.desired) {
+        if let Some(s) = self.sensor.as_mut() {
+            let (mq, mqd) = s.measure(plant.q(), plant.qd());
+            self.measured_q.copy_from_slice(mq);
+            self.measured_qd.copy_from_slice(mqd);
+        }
+        Some(TickStart { t, err2, inconsistent, recording, divergence, param_error })
+    }
+
+    /// The rest of tick `k` once the controller has answered: the delay, the
+    /// saturation, the metrics. `false` if the trial stops here.
+    pub(crate) fn tick_end(
+        &mut self,
+        k: usize,
+        plant: &mut Plant,
+        tick: TickStart,
+        outcome: Result<&[f64], ControlError>,
+    ) -> bool {
+        let TickStart { t, err2, inconsistent, recording, divergence, param_error } = tick;
+        let n = self.n;
+        let config = self.config;
+        match outcome {
             Ok(u) => {
                 if config.delay_ticks == 0 {
                     self.held.copy_from_slice(u);

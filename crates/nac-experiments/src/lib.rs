@@ -36,7 +36,7 @@ pub use realism::{
     FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
 };
 pub use runner::{
-    BATCH_WIDTHS, DEFAULT_BATCH, FieldDifference, RunOptions, RunReport, Shard, differing_fields, experiment_dir,
+    BATCH_WIDTHS, FieldDifference, RunOptions, RunReport, Shard, default_batch, differing_fields, experiment_dir,
     merge, run,
 };
 pub use spec::{

@@ -67,16 +67,20 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Trials stepped together on the batched plant, one per SIMD lane:
     /// 1 (the scalar plant), 2, 4, 8 or 16; `None` for
-    /// [`DEFAULT_BATCH`]. The files are the same for every width.
+    /// [`default_batch`]. The files are the same for every width.
     pub batch: Option<usize>,
     /// Stop after writing this many new trials, dropping whatever else has
     /// been computed, as an interruption would (for tests of resume).
     pub max_new_trials: Option<usize>,
 }
 
-/// The batch width used when [`RunOptions::batch`] is `None` (chosen from
-/// the benchmarks in `docs/benchmarks.md`).
-pub const DEFAULT_BATCH: usize = 4;
+/// The batch width used when [`RunOptions::batch`] is `None`: the width
+/// that suits the machine's SIMD registers, 8 with AVX-512 and 4 otherwise
+/// ([`nac_multibody::batch::native_width`], chosen from the benchmarks in
+/// `docs/benchmarks.md`).
+pub fn default_batch() -> usize {
+    nac_multibody::batch::native_width()
+}
 
 /// The batch widths the sweep is compiled for.
 pub const BATCH_WIDTHS: [usize; 5] = [1, 2, 4, 8, 16];
@@ -144,7 +148,7 @@ pub fn run(
     std::fs::create_dir_all(&dir).map_err(io(&dir))?;
     check_manifest(&dir, exp)?;
 
-    let width = options.batch.unwrap_or(DEFAULT_BATCH);
+    let width = options.batch.unwrap_or_else(default_batch);
     if !BATCH_WIDTHS.contains(&width) {
         return Err(ExperimentError::Invalid {
             experiment: exp.name.clone(),

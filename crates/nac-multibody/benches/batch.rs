@@ -4,8 +4,8 @@
 
 use divan::counter::ItemsCount;
 use divan::{Bencher, black_box};
-use nac_multibody::batch::{BatchData, BatchModel, Lane, aba_batch};
-use nac_multibody::{Data, JointKind, JointLimits, Model, ModelBuilder, aba};
+use nac_multibody::batch::{BatchData, BatchModel, Lane, SlotineLiBatch, aba_batch};
+use nac_multibody::{Data, JointKind, JointLimits, Model, ModelBuilder, aba, slotine_li_with_adjoint};
 use nac_spatial::{Inertia, Mat3, Se3, Vec3};
 
 fn main() {
@@ -92,5 +92,39 @@ fn aba_batched<const K: usize>(bencher: Bencher<'_, '_>, name: &str) {
     let (q, qd, tau) = (lanes(1.0), lanes(2.0), lanes(3.0));
     bencher.counter(ItemsCount::new(K)).bench_local(|| {
         aba_batch(&batch, &mut data, black_box(&q), black_box(&qd), black_box(&tau)).unwrap().0[0].0[0]
+    });
+}
+
+/// The controller's half: Slotine-Li torque and adaptation signal, scalar.
+#[divan::bench(args = ROBOTS)]
+fn slotine_li_adjoint_scalar(bencher: Bencher<'_, '_>, name: &str) {
+    let model = robot(name);
+    let n = model.nv();
+    let mut data = Data::new(&model);
+    let (q, qd, v, a, r) = (state(n, 1.0, 0), state(n, 2.0, 0), state(n, 2.5, 0), state(n, 3.0, 0), state(n, 4.0, 0));
+    let mut b = vec![0.0; 10 * n];
+    bencher
+        .counter(ItemsCount::new(1usize))
+        .bench_local(|| slotine_li_with_adjoint(&model, &mut data, black_box(&q), &qd, &v, &a, &r, &mut b).unwrap()[0]);
+}
+
+/// The same for `K` controllers at once (each lane with its own parameters).
+#[divan::bench(args = ROBOTS, consts = [1, 4, 8, 16])]
+fn slotine_li_adjoint_batched<const K: usize>(bencher: Bencher<'_, '_>, name: &str) {
+    let model = robot(name);
+    let n = model.nv();
+    let batch = BatchModel::<K>::new(std::slice::from_ref(&model)).unwrap();
+    let mut work = SlotineLiBatch::new(&batch);
+    for l in 0..K {
+        work.set_lane(l, &model);
+    }
+    let lanes = |k: f64| -> Vec<Lane<K>> {
+        let per_lane: Vec<Vec<f64>> = (0..K).map(|l| state(n, k, l)).collect();
+        (0..n).map(|i| Lane(std::array::from_fn(|l| per_lane[l][i]))).collect()
+    };
+    let (q, qd, v, a, r) = (lanes(1.0), lanes(2.0), lanes(2.5), lanes(3.0), lanes(4.0));
+    bencher.counter(ItemsCount::new(K)).bench_local(|| {
+        work.compute(&batch, black_box(&q), &qd, &v, &a, &r).unwrap();
+        work.tau()[0].0[0]
     });
 }

@@ -85,7 +85,16 @@ pub fn symmetrize(m: &Mat4) -> Mat4 {
 /// behaves as before too.
 #[inline]
 pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
-    let out = pulp::Arch::new().dispatch(EulerStep { p: &p.data.0, b: &b.data.0, h });
+    let op = EulerStep { p: &p.data.0, b: &b.data.0, h };
+    // AVX2's four lanes fit a 4x4 column; AVX-512 would only take the
+    // scalar path below.
+    #[cfg(target_arch = "x86_64")]
+    let out = match pulp::x86::V3::try_new() {
+        Some(simd) => pulp::Simd::vectorize(simd, op),
+        None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let out = pulp::Arch::new().dispatch(op);
     Mat4::from_data(nalgebra::ArrayStorage(out))
 }
 

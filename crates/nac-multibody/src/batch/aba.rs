@@ -128,7 +128,7 @@ pub fn aba_batch<'d, const K: usize>(
     if data.qdd.len() != n {
         return Err(DynamicsError::Dimension { what: "batch workspace", expected: n, got: data.qdd.len() });
     }
-    let failed = pulp::Arch::new().dispatch(AbaOp { model, data: &mut *data, q, qd, tau });
+    let failed = super::dispatch::<K, _>(AbaOp { model, data: &mut *data, q, qd, tau });
     Ok((&data.qdd, failed))
 }
 
@@ -152,12 +152,12 @@ impl<const K: usize> pulp::WithSimd for AbaOp<'_, K> {
 /// The placement of every body in its parent, `Joint::transform(q)` lane by
 /// lane, with the sines and cosines as vectors ([`sin_cos`]).
 #[inline(always)]
-fn update_placements<const K: usize>(model: &BatchModel<K>, data: &mut BatchData<K>, q: &[Lane<K>]) {
+pub(super) fn update_placements<const K: usize>(model: &BatchModel<K>, x_parent: &mut [BSe3<K>], q: &[Lane<K>]) {
     for i in 0..model.nv() {
         let joint = model.structure.joint(i);
         let r = &model.placement_rot[i];
         let trans = model.placement_trans[i];
-        data.x_parent[i] = match joint.kind {
+        x_parent[i] = match joint.kind {
             JointKind::Revolute => {
                 let (aligned, sign) = joint.alignment();
                 let (s, c) = sin_cos(q[i] * Lane::splat(sign));
@@ -217,7 +217,7 @@ fn aba_kernel<const K: usize>(
     tau: &[Lane<K>],
 ) -> LaneMask {
     let n = model.nv();
-    update_placements(model, data, q);
+    update_placements(model, &mut data.x_parent, q);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
         let v = match model.structure.parent(i) {
@@ -303,7 +303,7 @@ fn aba_kernel<const K: usize>(
 
 /// `v x (w e_k)`: `(v_y w, -v_x w, 0)` for `k = 2`, and so on.
 #[inline(always)]
-fn cross_axis<const K: usize>(v: &V3<K>, k: usize, w: Lane<K>) -> V3<K> {
+pub(super) fn cross_axis<const K: usize>(v: &V3<K>, k: usize, w: Lane<K>) -> V3<K> {
     let zero = Lane::splat(0.0);
     match k {
         0 => V3 { x: zero, y: v.z * w, z: -(v.y * w) },

@@ -56,10 +56,46 @@ pub mod lane;
 mod model;
 mod sincos;
 mod single;
+mod slotine;
 mod spatial;
 
 pub use aba::{BatchData, LaneMask, aba_batch};
 pub use lane::{Lane, M3, V3};
 pub use model::{BatchError, BatchModel};
 pub use sincos::sin_cos;
-pub use single::SingleLaneAba;
+pub use single::{SingleLaneAba, SingleLaneSlotineLi};
+pub use slotine::SlotineLiBatch;
+
+/// Runs `op` under the instruction set that suits a batch of `K` lanes:
+/// AVX-512 (x86-64-v4) for `K >= 8` where the machine has it, otherwise
+/// AVX2+FMA (x86-64-v3) where present, else the baseline. Narrow batches do
+/// not use AVX-512: measured on the WAM, `K = 1` and `K = 2` were 1.4x and
+/// 1.3x slower under it (docs/benchmarks.md). The instruction set never
+/// changes a lane's result (see "Same bits whatever the batch").
+#[inline(always)]
+fn dispatch<const K: usize, Op: pulp::WithSimd>(op: Op) -> Op::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if K >= 8 {
+            return pulp::Arch::new().dispatch(op);
+        }
+        match pulp::x86::V3::try_new() {
+            Some(simd) => pulp::Simd::vectorize(simd, op),
+            None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    pulp::Arch::new().dispatch(op)
+}
+
+/// The batch width that suits this machine: 8 where AVX-512 (x86-64-v4) is
+/// available, so that one lane vector is one 512-bit register, otherwise 4
+/// (one AVX2 register). Any width gives the same numbers; this one gives
+/// the most trials per second (docs/benchmarks.md).
+pub fn native_width() -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if pulp::x86::V4::try_new().is_some() {
+        return 8;
+    }
+    4
+}

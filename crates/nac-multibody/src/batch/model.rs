@@ -121,6 +121,12 @@ impl<const K: usize> BatchModel<K> {
         &self.structure
     }
 
+    /// Whether `model` has the batch's structure (bit for bit; see
+    /// [`BatchModel::set_lane`]).
+    pub fn fits(&self, model: &Model) -> bool {
+        structure_difference(&self.structure, model).is_none()
+    }
+
     /// Replaces lane `lane`'s parameters by `model`'s (inertias and
     /// armatures), so one batch can be refilled trial after trial without
     /// allocating.

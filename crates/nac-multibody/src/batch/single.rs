@@ -3,7 +3,8 @@
 use super::aba::{BatchData, aba_batch};
 use super::lane::Lane;
 use super::model::{BatchError, BatchModel};
-use crate::error::check_lens;
+use super::slotine::SlotineLiBatch;
+use crate::error::{check_len, check_lens};
 use crate::{DynamicsError, Model};
 
 /// [`aba_batch`] on one lane, taking and returning slices: the forward
@@ -73,5 +74,84 @@ impl SingleLaneAba {
             Some(e) if failed.contains(0) => Err(e),
             _ => Ok(&self.qdd),
         }
+    }
+}
+
+/// [`SlotineLiBatch`] on one lane, taking and returning slices: the
+/// Slotine-Li torque and adaptation signal a single controller computes
+/// (`nac_control::AdaptiveController`), with the same bits as the
+/// controller's lane in any batch. Allocates nothing after
+/// [`SingleLaneSlotineLi::new`].
+#[derive(Clone, Debug)]
+pub struct SingleLaneSlotineLi {
+    model: BatchModel<1>,
+    work: SlotineLiBatch<1>,
+    /// `q`, `qd`, `v`, `a`, `r` as lane vectors.
+    lanes: [Vec<Lane<1>>; 5],
+    tau: Vec<f64>,
+}
+
+impl SingleLaneSlotineLi {
+    /// The kernel for `model`'s structure.
+    ///
+    /// # Errors
+    /// Never in practice (as [`SingleLaneAba::new`]).
+    pub fn new(model: &Model) -> Result<Self, BatchError> {
+        let batch = BatchModel::new(std::slice::from_ref(model))?;
+        let n = model.nv();
+        Ok(Self {
+            work: SlotineLiBatch::new(&batch),
+            model: batch,
+            lanes: std::array::from_fn(|_| vec![Lane([0.0]); n]),
+            tau: vec![0.0; n],
+        })
+    }
+
+    /// Whether `model` has the structure this kernel was built for (bit
+    /// for bit), so that [`SingleLaneSlotineLi::compute`] may take its
+    /// parameters.
+    pub fn fits(&self, model: &Model) -> bool {
+        self.model.fits(model)
+    }
+
+    /// `tau = M(q) a + C(q, qd) v + g(q)` and `b = Y^T r` (written into
+    /// `b_out`, length `10 n`) with `params`' link parameters and armatures,
+    /// which must have this kernel's structure ([`SingleLaneSlotineLi::fits`]).
+    ///
+    /// # Errors
+    /// [`DynamicsError::Dimension`] for a wrong length, or if `params` has
+    /// another number of bodies.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute(
+        &mut self,
+        params: &Model,
+        q: &[f64],
+        qd: &[f64],
+        v: &[f64],
+        a: &[f64],
+        r: &[f64],
+        b_out: &mut [f64],
+    ) -> Result<&[f64], DynamicsError> {
+        let n = self.tau.len();
+        check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a), ("r", r)])?;
+        check_len("b_out", b_out, 10 * n)?;
+        if params.nv() != n {
+            return Err(DynamicsError::Dimension { what: "model (bodies)", expected: n, got: params.nv() });
+        }
+        for (lane, x) in self.lanes.iter_mut().zip([q, qd, v, a, r]) {
+            for (l, v) in lane.iter_mut().zip(x) {
+                *l = Lane([*v]);
+            }
+        }
+        self.work.set_lane(0, params);
+        let [lq, lqd, lv, la, lr] = &self.lanes;
+        self.work.compute(&self.model, lq, lqd, lv, la, lr)?;
+        for (i, (t, bi)) in self.tau.iter_mut().zip(b_out.chunks_exact_mut(10)).enumerate() {
+            *t = self.work.tau()[i].0[0];
+            for (k, x) in bi.iter_mut().enumerate() {
+                *x = self.work.b(i, k).0[0];
+            }
+        }
+        Ok(&self.tau)
     }
 }
