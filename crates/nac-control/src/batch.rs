@@ -47,10 +47,9 @@ pub struct BatchPlant<const K: usize> {
     k_v: [Vec<Lane<K>>; 4],
     q_tmp: Vec<Lane<K>>,
     v_tmp: Vec<Lane<K>>,
-    /// The state at the start of the step (restored in failed lanes).
-    q_start: Vec<Lane<K>>,
-    qd_start: Vec<Lane<K>>,
     errors: [Option<DynamicsError>; K],
+    /// Whether `errors` holds any error (cleared at the next step).
+    any_error: bool,
 }
 
 impl<const K: usize> BatchPlant<K> {
@@ -91,9 +90,8 @@ impl<const K: usize> BatchPlant<K> {
             k_v: [z(), z(), z(), z()],
             q_tmp: z(),
             v_tmp: z(),
-            q_start: z(),
-            qd_start: z(),
             errors: std::array::from_fn(|_| None),
+            any_error: false,
         };
         for (l, p) in plants.iter().enumerate() {
             out.friction[l] = *p.friction();
@@ -189,6 +187,7 @@ impl<const K: usize> BatchPlant<K> {
             for l in 0..K {
                 if bad.contains(l) && !failed.contains(l) {
                     self.errors[l] = self.data.lane_error(l);
+                    self.any_error = true;
                     *failed = failed.with(l);
                 }
             }
@@ -200,35 +199,21 @@ impl<const K: usize> BatchPlant<K> {
     /// errors in [`BatchPlant::lane_error`]); as with [`Plant::step`], their
     /// states are left where the step started.
     pub fn step(&mut self, dt: f64) -> LaneMask {
-        self.q_start.copy_from_slice(&self.q);
-        self.qd_start.copy_from_slice(&self.qd);
-        let failed = self.advance(dt);
-        if !failed.is_empty() {
-            for l in (0..K).filter(|&l| failed.contains(l)) {
-                for j in 0..self.nv() {
-                    self.q[j].0[l] = self.q_start[j].0[l];
-                    self.qd[j].0[l] = self.qd_start[j].0[l];
-                }
+        let n = self.nv();
+        if std::mem::take(&mut self.any_error) {
+            for e in &mut self.errors {
+                *e = None;
             }
         }
-        failed
-    }
-
-    fn advance(&mut self, dt: f64) -> LaneMask {
-        let n = self.nv();
         let mut failed = LaneMask::NONE;
-        for e in &mut self.errors {
-            *e = None;
-        }
         let dt_l = Lane::splat(dt);
+        // Both integrators evaluate the dynamics first and change the state
+        // only at the end, so a failed lane is simply not advanced.
         match self.integrator {
             Integrator::SemiImplicitEuler => {
                 self.forward(false, &mut failed);
-                let qdd = self.data.qdd();
-                for i in 0..n {
-                    self.qd[i] += dt_l * qdd[i];
-                    self.q[i] += dt_l * self.qd[i];
-                }
+                let update = SemiImplicitEuler { q: &mut self.q, qd: &mut self.qd, qdd: self.data.qdd(), dt: dt_l, failed };
+                nac_multibody::batch::dispatch::<K, _>(update);
             }
             Integrator::Rk4 => {
                 let half = Lane::splat(0.5 * dt);
@@ -249,12 +234,51 @@ impl<const K: usize> BatchPlant<K> {
                 let two = Lane::splat(2.0);
                 for i in 0..n {
                     let (kq, kv) = (&self.k_q, &self.k_v);
-                    self.q[i] += w * (kq[0][i] + two * kq[1][i] + two * kq[2][i] + kq[3][i]);
-                    self.qd[i] += w * (kv[0][i] + two * kv[1][i] + two * kv[2][i] + kv[3][i]);
+                    let q = self.q[i] + w * (kq[0][i] + two * kq[1][i] + two * kq[2][i] + kq[3][i]);
+                    let qd = self.qd[i] + w * (kv[0][i] + two * kv[1][i] + two * kv[2][i] + kv[3][i]);
+                    for l in 0..K {
+                        if !failed.contains(l) {
+                            self.q[i].0[l] = q.0[l];
+                            self.qd[i].0[l] = qd.0[l];
+                        }
+                    }
                 }
             }
         }
         failed
+    }
+}
+
+/// The semi-implicit Euler update `qd += dt qdd`, `q += dt qd` of every lane
+/// but the failed ones, vectorised under the batch's dispatch (Rust never
+/// fuses the multiply and the add, so the bits are [`Plant::step`]'s).
+struct SemiImplicitEuler<'a, const K: usize> {
+    q: &'a mut [Lane<K>],
+    qd: &'a mut [Lane<K>],
+    qdd: &'a [Lane<K>],
+    dt: Lane<K>,
+    failed: LaneMask,
+}
+
+impl<const K: usize> pulp::WithSimd for SemiImplicitEuler<'_, K> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self { q, qd, qdd, dt, failed } = self;
+        if failed.is_empty() {
+            for ((q, qd), qdd) in q.iter_mut().zip(qd.iter_mut()).zip(qdd) {
+                *qd += dt * *qdd;
+                *q += dt * *qd;
+            }
+            return;
+        }
+        for ((q, qd), qdd) in q.iter_mut().zip(qd.iter_mut()).zip(qdd) {
+            for l in (0..K).filter(|&l| !failed.contains(l)) {
+                qd.0[l] += dt.0[l] * qdd.0[l];
+                q.0[l] += dt.0[l] * qd.0[l];
+            }
+        }
     }
 }
 
@@ -347,7 +371,7 @@ pub fn simulate_batch<const K: usize>(
             let (mq, mqd) = runs[l].measured(&plants[l]);
             let (qdd, desired) = runs[l].controller_inputs();
             let lane = match controllers[l].begin(mq, mqd, qdd, desired) {
-                Err(e) => LaneTick::Failed(e),
+                Err(e) => LaneTick::Failed(Box::new(e)),
                 Ok(false) => LaneTick::Computed,
                 Ok(true) if slotine.fits[l] => {
                     slotine.load(l, &controllers[l], mq, mqd);
@@ -368,7 +392,7 @@ pub fn simulate_batch<const K: usize>(
             let (mq, mqd) = runs[l].measured(&plants[l]);
             let c = &mut controllers[l];
             let outcome = match lane {
-                LaneTick::Failed(e) => Err(e),
+                LaneTick::Failed(e) => Err(*e),
                 LaneTick::Computed => c.complete(mq, mqd),
                 LaneTick::Own => c.run_slotine_li(mq, mqd).and_then(|()| c.complete(mq, mqd)),
                 LaneTick::Batched => {
@@ -414,8 +438,9 @@ pub fn simulate_batch<const K: usize>(
 
 /// Where a lane's control tick stands between its two halves.
 enum LaneTick {
-    /// The controller failed in its first half.
-    Failed(ControlError),
+    /// The controller failed in its first half (boxed: a rare case should
+    /// not make every lane's entry large).
+    Failed(Box<ControlError>),
     /// The torque is computed (computed-torque control).
     Computed,
     /// The Slotine-Li torque is in the batch.
@@ -475,8 +500,10 @@ impl<const K: usize> ControllerBatch<K> {
         for (dst, src) in u.iter_mut().zip(self.work.tau()) {
             *dst = src.0[l];
         }
-        for (j, dst) in b.iter_mut().enumerate() {
-            *dst = self.work.b(j / 10, j % 10).0[l];
+        for (i, block) in b.chunks_exact_mut(10).enumerate() {
+            for (dst, src) in block.iter_mut().zip(self.work.b(i)) {
+                *dst = src.0[l];
+            }
         }
     }
 }

@@ -50,7 +50,7 @@ fn batched<const K: usize>(trials: &[Trial], order: &[usize]) -> Vec<(Vec<f64>, 
     let mut out = vec![(Vec::new(), Vec::new()); trials.len()];
     for (l, &t) in order.iter().enumerate() {
         let tau = work.tau().iter().map(|x| x.0[l]).collect();
-        let b = (0..10 * n).map(|j| work.b(j / 10, j % 10).0[l]).collect();
+        let b = (0..10 * n).map(|j| work.b(j / 10)[j % 10].0[l]).collect();
         out[t] = (tau, b);
     }
     out

@@ -71,9 +71,12 @@ pub use slotine::SlotineLiBatch;
 /// AVX2+FMA (x86-64-v3) where present, else the baseline. Narrow batches do
 /// not use AVX-512: measured on the WAM, `K = 1` and `K = 2` were 1.4x and
 /// 1.3x slower under it (docs/benchmarks.md). The instruction set never
-/// changes a lane's result (see "Same bits whatever the batch").
+/// changes a lane's result (see "Same bits whatever the batch"). Public so
+/// that code stepping the same batches (the batched plant's integrator in
+/// `nac-control`) is vectorised the same way; `op`'s body should be
+/// `#[inline(always)]` for the instruction set to reach it.
 #[inline(always)]
-fn dispatch<const K: usize, Op: pulp::WithSimd>(op: Op) -> Op::Output {
+pub fn dispatch<const K: usize, Op: pulp::WithSimd>(op: Op) -> Op::Output {
     #[cfg(target_arch = "x86_64")]
     {
         if K >= 8 {

@@ -148,8 +148,8 @@ impl SingleLaneSlotineLi {
         self.work.compute(&self.model, lq, lqd, lv, la, lr)?;
         for (i, (t, bi)) in self.tau.iter_mut().zip(b_out.chunks_exact_mut(10)).enumerate() {
             *t = self.work.tau()[i].0[0];
-            for (k, x) in bi.iter_mut().enumerate() {
-                *x = self.work.b(i, k).0[0];
+            for (x, lane) in bi.iter_mut().zip(self.work.b(i)) {
+                *x = lane.0[0];
             }
         }
         Ok(&self.tau)

@@ -95,11 +95,12 @@ impl<const K: usize> SlotineLiBatch<K> {
         &self.tau
     }
 
-    /// Entry `k` of body `i`'s block of `b = Y^T r` of the last
-    /// [`SlotineLiBatch::compute`] (`b[10 i + k]` in the scalar layout).
+    /// Body `i`'s block of `b = Y^T r` of the last
+    /// [`SlotineLiBatch::compute`]: entry `k` is `b[10 i + k]` of the scalar
+    /// layout.
     #[inline]
-    pub fn b(&self, i: usize, k: usize) -> Lane<K> {
-        self.b[i][k]
+    pub fn b(&self, i: usize) -> &[Lane<K>; 10] {
+        &self.b[i]
     }
 
     /// `tau = M(q) a + C(q, qd) v + g(q)` and `b = Y(q, qd, v, a)^T r` for
