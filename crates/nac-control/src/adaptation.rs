@@ -37,7 +37,7 @@
 
 use crate::ControlError;
 use nac_multibody::{JointParams, Model};
-use nac_spd::update::{NaturalStep, euler_step};
+use nac_spd::update::{NaturalStep, congruence, euler_step};
 use nac_spd::{
     Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia, scalar,
 };
@@ -479,7 +479,7 @@ impl Adaptation {
                 }
                 AdaptationLaw::ConstPullback => {
                     // G(phi0)^-1 b = f^-1(P0 f^*(b) P0).
-                    let step = inertial_params(&(s.p * adjoint(&bi) * s.p));
+                    let step = inertial_params(&congruence(&s.p, &adjoint(&bi)));
                     s.phi -= step * h;
                     s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
                 }

@@ -212,7 +212,8 @@ impl<const K: usize> BatchPlant<K> {
         match self.integrator {
             Integrator::SemiImplicitEuler => {
                 self.forward(false, &mut failed);
-                let update = SemiImplicitEuler { q: &mut self.q, qd: &mut self.qd, qdd: self.data.qdd(), dt: dt_l, failed };
+                let update =
+                    SemiImplicitEuler { q: &mut self.q, qd: &mut self.qd, qdd: self.data.qdd(), dt: dt_l, failed };
                 nac_multibody::batch::dispatch::<K, _>(update);
             }
             Integrator::Rk4 => {

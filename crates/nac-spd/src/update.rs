@@ -98,6 +98,41 @@ pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
     Mat4::from_data(nalgebra::ArrayStorage(out))
 }
 
+/// The congruence `P B P`, bit-for-bit the nalgebra expression `p * b * p`
+/// (the products in nalgebra's order, as in [`euler_step`]), with one
+/// four-wide register per column where the CPU has AVX2. The constant
+/// pullback law's step is `f^-1(P_0 f^*(b) P_0)`.
+#[inline]
+pub fn congruence(p: &Mat4, b: &Mat4) -> Mat4 {
+    let op = Congruence { p: &p.data.0, b: &b.data.0 };
+    #[cfg(target_arch = "x86_64")]
+    let out = match pulp::x86::V3::try_new() {
+        Some(simd) => pulp::Simd::vectorize(simd, op),
+        None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let out = pulp::Arch::new().dispatch(op);
+    Mat4::from_data(nalgebra::ArrayStorage(out))
+}
+
+/// [`congruence`] on column arrays, for pulp's dispatch.
+struct Congruence<'a> {
+    p: &'a Columns,
+    b: &'a Columns,
+}
+
+impl pulp::WithSimd for Congruence<'_> {
+    type Output = Columns;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Columns {
+        if S::F64_LANES != 4 {
+            return mul_columns(&mul_columns(self.p, self.b), self.p);
+        }
+        product4(simd, &product4(simd, self.p, self.b), self.p)
+    }
+}
+
 /// A 4x4 matrix as its columns.
 type Columns = [[f64; 4]; 4];
 
@@ -286,6 +321,9 @@ mod tests {
                 }
                 let want = euler_step_oracle(&p, &b, h);
                 assert_same_bits(&euler_step(&p, &b, h), &want);
+                assert_same_bits(&congruence(&p, &b), &(p * b * p));
+                let scalar = mul_columns(&mul_columns(&p.data.0, &b.data.0), &p.data.0);
+                assert_same_bits(&Mat4::from_data(nalgebra::ArrayStorage(scalar)), &(p * b * p));
                 let scalar = euler_step_scalar(&p.data.0, &b.data.0, h);
                 assert_same_bits(&Mat4::from_data(nalgebra::ArrayStorage(scalar)), &want);
             }
@@ -304,6 +342,8 @@ mod tests {
             // Not only for symmetric arguments.
             let skewed = b + Mat4::from_fn(|i, j| (i as f64 - j as f64) * 0.37);
             assert_same_bits(&euler_step(&p, &skewed, h), &euler_step_oracle(&p, &skewed, h));
+            assert_same_bits(&congruence(&p, &b), &(p * b * p));
+            assert_same_bits(&congruence(&p, &skewed), &(p * skewed * p));
         }
 
         #[test]
