@@ -294,7 +294,13 @@ fn is_bad_prior_file(path: &Path) -> bool {
 
 /// Runs the `bad-prior` experiment (on the WAM only: its loads sit on the
 /// WAM's tool plate) and writes its CSV files; returns the wall time.
-fn sweep_bad_prior(exp: &BadPriorExperiment, robot: &RobotChoice, out: &Path, threads: usize) -> Result<f64, String> {
+fn sweep_bad_prior(
+    exp: &BadPriorExperiment,
+    robot: &RobotChoice,
+    out: &Path,
+    threads: usize,
+    batch: Option<usize>,
+) -> Result<f64, String> {
     if *robot != RobotChoice::Wam {
         println!("skipped: {} (its loads are placed on the WAM's tool plate)", exp.name);
         return Ok(0.0);
@@ -302,7 +308,7 @@ fn sweep_bad_prior(exp: &BadPriorExperiment, robot: &RobotChoice, out: &Path, th
     let start = Instant::now();
     let path = workspace_root().join(&exp.robot);
     let model = nac_multibody::Model::from_urdf_file(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let outputs = exp.run(&model, threads).map_err(|e| e.to_string())?;
+    let outputs = exp.run(&model, threads, batch).map_err(|e| e.to_string())?;
     let dir = exp.write(&model, &outputs, out).map_err(|e| e.to_string())?;
     let t = start.elapsed().as_secs_f64();
     println!("{}: {} trials in {t:.1} s -> {}", exp.name, outputs.len(), dir.display());
@@ -342,7 +348,7 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
                 if a.shard.is_some() {
                     println!("skipped: {} (not sharded; it takes well under a minute)", exp.name);
                 } else {
-                    sweep_bad_prior(&exp, &robot, &out, a.threads)?;
+                    sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)?;
                 }
             }
             Ok(())
@@ -454,7 +460,7 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         timings.push((exp.name.clone(), t));
     }
     if let Some(exp) = select.bad_prior()? {
-        let t = sweep_bad_prior(&exp, &robot, &out, a.threads)?;
+        let t = sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)?;
         timings.push((exp.name.clone(), t));
     }
     let files = crate::plot::plot_all(&out).map_err(|e| e.to_string())?;

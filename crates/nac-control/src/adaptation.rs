@@ -37,7 +37,7 @@
 
 use crate::ControlError;
 use nac_multibody::{JointParams, Model};
-use nac_spd::update::{NaturalStep, congruence, euler_step};
+use nac_spd::update::{NaturalStep, congruence, euler_step_in};
 use nac_spd::{
     Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia, scalar,
 };
@@ -469,53 +469,82 @@ impl Adaptation {
         if h == 0.0 {
             return Ok(());
         }
+        if self.law == AdaptationLaw::Natural(NaturalStep::Euler) {
+            // The paper's step for every link under one AVX2 dispatch.
+            let op = NaturalEulerLinks { links: &mut self.links, b, h, estimate };
+            #[cfg(target_arch = "x86_64")]
+            return match pulp::x86::V3::try_new() {
+                Some(simd) => pulp::Simd::vectorize(simd, op),
+                None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            return pulp::Arch::new().dispatch(op);
+        }
+        // The steps first, then the consistency tests (as for the natural
+        // law's Euler step above): on an error, the links stepped so far are
+        // tested, the failing one included if its step was taken, exactly
+        // as when each test followed its step.
+        let law = self.law;
+        let mut stepped = 0;
+        let mut result = Ok(());
         for (s, name) in self.links.iter_mut().zip(&self.names) {
-            let bi = Vec10::from_column_slice(&b[10 * s.body..10 * s.body + 10]);
-            match self.law {
-                AdaptationLaw::NoAdaptation => {}
-                AdaptationLaw::Euclidean => {
-                    s.phi -= bi * h;
-                    s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
-                }
-                AdaptationLaw::ConstPullback => {
-                    // G(phi0)^-1 b = f^-1(P0 f^*(b) P0).
-                    let step = inertial_params(&congruence(&s.p, &adjoint(&bi)));
-                    s.phi -= step * h;
-                    s.consistent = Cholesky4::new(&pseudo_inertia(&s.phi)).is_some();
-                }
-                AdaptationLaw::Natural(NaturalStep::Euler) => {
-                    // The paper's step, P - h P B P (four-wide under AVX; same
-                    // bits on every instruction set), with no `Result` to carry.
-                    s.p = euler_step(&s.p, &adjoint(&bi), h);
-                    s.consistent = Cholesky4::is_positive_definite(&s.p);
-                    s.phi = inertial_params(&s.p);
-                }
-                AdaptationLaw::Natural(kind) => {
-                    let bm = adjoint(&bi);
-                    match kind {
-                        NaturalStep::ExactInverse => {
-                            // d(P^-1)/dt = B / gamma, exactly, with B held.
-                            let next = s.p_inv + bm * h;
-                            let chol = Cholesky4::try_new(&next, "P^-1 + h B")
-                                .map_err(|source| ControlError::LeftCone { link: name.clone(), source })?;
-                            s.p_inv = next;
-                            s.p = chol.inverse();
-                            s.consistent = true;
-                        }
-                        NaturalStep::Euler | NaturalStep::Retraction => {
-                            s.p = kind
-                                .apply(&s.p, &bm, h)
-                                .map_err(|source| ControlError::LeftCone { link: name.clone(), source })?;
-                            s.consistent = Cholesky4::new(&s.p).is_some();
-                        }
-                    }
-                    s.phi = inertial_params(&s.p);
+            match Self::step_link(law, s, name, &b[10 * s.body..10 * s.body + 10], h) {
+                Ok(()) => stepped += 1,
+                Err(e) => {
+                    result = Err(e);
+                    break;
                 }
             }
             if !s.phi.iter().all(|x| x.is_finite()) {
-                return Err(ControlError::NonFinite("adapted parameter estimate"));
+                result = Err(ControlError::NonFinite("adapted parameter estimate"));
+                break;
             }
             estimate.set_link_params(s.body, &s.phi);
+        }
+        for s in &mut self.links[..stepped] {
+            s.consistent = match law {
+                AdaptationLaw::Euclidean | AdaptationLaw::ConstPullback => {
+                    Cholesky4::is_positive_definite(&pseudo_inertia(&s.phi))
+                }
+                AdaptationLaw::Natural(NaturalStep::ExactInverse) => true,
+                _ => Cholesky4::is_positive_definite(&s.p),
+            };
+        }
+        result
+    }
+
+    /// Link `s`'s step of [`Adaptation::update`] (without its consistency
+    /// test), from its block `bi` of the adaptation signal.
+    #[inline(always)]
+    fn step_link(law: AdaptationLaw, s: &mut LinkState, name: &str, bi: &[f64], h: f64) -> Result<(), ControlError> {
+        let bi = Vec10::from_column_slice(bi);
+        match law {
+            AdaptationLaw::NoAdaptation => {}
+            AdaptationLaw::Euclidean => s.phi -= bi * h,
+            AdaptationLaw::ConstPullback => {
+                // G(phi0)^-1 b = f^-1(P0 f^*(b) P0).
+                let step = inertial_params(&congruence(&s.p, &adjoint(&bi)));
+                s.phi -= step * h;
+            }
+            AdaptationLaw::Natural(kind) => {
+                let bm = adjoint(&bi);
+                match kind {
+                    NaturalStep::ExactInverse => {
+                        // d(P^-1)/dt = B / gamma, exactly, with B held.
+                        let next = s.p_inv + bm * h;
+                        let chol = Cholesky4::try_new(&next, "P^-1 + h B")
+                            .map_err(|source| ControlError::LeftCone { link: name.to_string(), source })?;
+                        s.p_inv = next;
+                        s.p = chol.inverse();
+                    }
+                    NaturalStep::Euler | NaturalStep::Retraction => {
+                        s.p = kind
+                            .apply(&s.p, &bm, h)
+                            .map_err(|source| ControlError::LeftCone { link: name.to_string(), source })?;
+                    }
+                }
+                s.phi = inertial_params(&s.p);
+            }
         }
         Ok(())
     }
@@ -555,6 +584,47 @@ impl Adaptation {
             estimate.set_joint_params_unchecked(s.joint, JointParams::from_array(s.theta));
         }
         Ok(())
+    }
+}
+
+/// The natural law's explicit Euler step (the paper's) for every adapted
+/// link, `P - h P B P` with `B = f^*(b_i)` (four-wide under AVX2; the same
+/// bits on every instruction set), its consistency test and the new
+/// estimate, inside one pulp dispatch.
+struct NaturalEulerLinks<'a> {
+    links: &'a mut [LinkState],
+    b: &'a [f64],
+    h: f64,
+    estimate: &'a mut Model,
+}
+
+impl pulp::WithSimd for NaturalEulerLinks<'_> {
+    type Output = Result<(), ControlError>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Result<(), ControlError> {
+        // The steps first, then the consistency tests: each test is a long
+        // chain of square roots and divisions, and separated from the steps
+        // the tests of several links overlap in the CPU. On an error the
+        // links stepped so far (the failing one included) are tested, as
+        // when each test followed its step.
+        let mut stepped = 0;
+        let mut result = Ok(());
+        for s in self.links.iter_mut() {
+            let bi = Vec10::from_column_slice(&self.b[10 * s.body..10 * s.body + 10]);
+            s.p = euler_step_in(simd, &s.p, &adjoint(&bi), self.h);
+            s.phi = inertial_params(&s.p);
+            stepped += 1;
+            if !s.phi.iter().all(|x| x.is_finite()) {
+                result = Err(ControlError::NonFinite("adapted parameter estimate"));
+                break;
+            }
+            self.estimate.set_link_params(s.body, &s.phi);
+        }
+        for s in &mut self.links[..stepped] {
+            s.consistent = Cholesky4::is_positive_definite(&s.p);
+        }
+        result
     }
 }
 

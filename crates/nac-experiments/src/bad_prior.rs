@@ -30,7 +30,7 @@ use crate::ExperimentError;
 use crate::spec::{ControllerSpec, Experiment, PayloadSpec, SimSpec};
 use nac_control::{
     Adaptation, AdaptationLaw, AdaptiveController, IndirectPrior, IndirectSettings, Plant, Reference, SimOutcome,
-    Termination, composite_law_from_name, simulate,
+    Termination, composite_law_from_name, simulate, simulate_batch,
 };
 use nac_multibody::Model;
 use rayon::prelude::*;
@@ -184,6 +184,14 @@ pub fn converge_round(rms: &[f64]) -> Option<usize> {
         r -= 1;
     }
     Some(r)
+}
+
+/// What [`BadPriorExperiment::setup`] prepares for one trial.
+struct BadPriorSetup {
+    plant: Plant,
+    controller: AdaptiveController,
+    reference: Reference,
+    config: nac_control::SimConfig,
 }
 
 /// The distance of a guess from a truth (module docs).
@@ -390,7 +398,19 @@ impl BadPriorExperiment {
     /// # Errors
     /// [`ExperimentError::Trial`] if it cannot be set up or simulated.
     pub fn run_trial(&self, robot: &Model, trial: &BadPriorTrial) -> Result<BadPriorOutput, ExperimentError> {
-        let fail = |m: String| ExperimentError::Trial { experiment: self.name.clone(), trial: trial.index, message: m };
+        let mut s = self.setup(robot, trial)?;
+        let outcome = simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config)
+            .map_err(|e| self.trial_error(trial, e.to_string()))?;
+        Ok(Self::output(trial, outcome, &s.controller))
+    }
+
+    fn trial_error(&self, trial: &BadPriorTrial, message: String) -> ExperimentError {
+        ExperimentError::Trial { experiment: self.name.clone(), trial: trial.index, message }
+    }
+
+    /// The plant, controller, reference and settings of one trial.
+    fn setup(&self, robot: &Model, trial: &BadPriorTrial) -> Result<BadPriorSetup, ExperimentError> {
+        let fail = |m: String| self.trial_error(trial, m);
         let (truth, estimate) = self.models(robot, trial.guess, trial.payload)?;
         let base = self.as_experiment();
         let config = base.sim_config()?;
@@ -418,30 +438,91 @@ impl BadPriorExperiment {
         }
         .map_err(|e| fail(e.to_string()))?;
         let reference = Reference::Rounds { period: self.period, amplitudes: vec![self.amplitude; self.rounds] };
-        let mut plant = Plant::new(truth, config.integrator);
-        let outcome = simulate(&mut plant, &mut controller, &reference, &config).map_err(|e| fail(e.to_string()))?;
+        let plant = Plant::new(truth, config.integrator);
+        Ok(BadPriorSetup { plant, controller, reference, config })
+    }
+
+    /// A trial's output from its simulation.
+    fn output(trial: &BadPriorTrial, outcome: SimOutcome, controller: &AdaptiveController) -> BadPriorOutput {
         // `frac_inconsistent` is over the ticks the run reached (fewer than
         // the nominal count if it diverged).
         let inconsistent_ticks = (outcome.metrics.frac_inconsistent * outcome.metrics.ticks as f64).round() as usize;
         let solves = controller.indirect().map_or((0, 0, 0), |i| (i.solves(), i.failures(), i.unconverged()));
-        Ok(BadPriorOutput { trial: trial.clone(), outcome, inconsistent_ticks, solves })
+        BadPriorOutput { trial: trial.clone(), outcome, inconsistent_ticks, solves }
     }
 
-    /// Runs every trial on `threads` worker threads (0: one per core) and
-    /// returns the outputs in index order.
+    /// Runs up to `K` trials together ([`nac_control::simulate_batch`]);
+    /// output `l` is, number for number, what [`BadPriorExperiment::run_trial`]
+    /// gives trial `l` (each lane is bit-identical to the trial alone). A
+    /// batch that cannot be set up or shared falls back to one trial at a
+    /// time, so that errors read as they do there.
+    fn run_batch<const K: usize>(
+        &self,
+        robot: &Model,
+        trials: &[BadPriorTrial],
+    ) -> Vec<Result<BadPriorOutput, ExperimentError>> {
+        let scalar = || trials.iter().map(|t| self.run_trial(robot, t)).collect();
+        if trials.len() <= 1 || trials.len() > K {
+            return scalar();
+        }
+        let Ok(setups) = trials.iter().map(|t| self.setup(robot, t)).collect::<Result<Vec<_>, _>>() else {
+            return scalar();
+        };
+        let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
+        for s in setups {
+            plants.push(s.plant);
+            controllers.push(s.controller);
+            references.push(s.reference);
+            configs.push(s.config);
+        }
+        match simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs) {
+            Ok(outcomes) => outcomes
+                .into_iter()
+                .zip(trials.iter().zip(&controllers))
+                .map(|(outcome, (trial, controller))| Ok(Self::output(trial, outcome, controller)))
+                .collect(),
+            Err(_) => scalar(),
+        }
+    }
+
+    /// Runs every trial on `threads` worker threads (0: one per core), in
+    /// batches of `batch` consecutive trials on the batched plant (`None`:
+    /// [`crate::default_batch`]; 1: one trial at a time), and returns the
+    /// outputs in index order. Neither the thread count nor the batch width
+    /// changes a number.
     ///
     /// # Errors
-    /// The first trial error, in index order.
-    pub fn run(&self, robot: &Model, threads: usize) -> Result<Vec<BadPriorOutput>, ExperimentError> {
+    /// The first trial error, in index order; [`ExperimentError::Invalid`]
+    /// for a batch width that is not one of [`crate::BATCH_WIDTHS`].
+    pub fn run(
+        &self,
+        robot: &Model,
+        threads: usize,
+        batch: Option<usize>,
+    ) -> Result<Vec<BadPriorOutput>, ExperimentError> {
         self.validate()?;
+        let width = batch.unwrap_or_else(crate::default_batch);
+        if !crate::BATCH_WIDTHS.contains(&width) {
+            return Err(self.invalid(format!("batch width {width}: must be one of {:?}", crate::BATCH_WIDTHS)));
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .map_err(|e| self.invalid(format!("thread pool: {e}")))?;
         let trials: Vec<BadPriorTrial> = (0..self.len()).filter_map(|i| self.trial(i)).collect();
-        let results: Vec<Result<BadPriorOutput, ExperimentError>> =
-            pool.install(|| trials.par_iter().map(|t| self.run_trial(robot, t)).collect());
-        results.into_iter().collect()
+        let results: Vec<Vec<Result<BadPriorOutput, ExperimentError>>> = pool.install(|| {
+            trials
+                .par_chunks(width)
+                .map(|chunk| match width {
+                    2 => self.run_batch::<2>(robot, chunk),
+                    4 => self.run_batch::<4>(robot, chunk),
+                    8 => self.run_batch::<8>(robot, chunk),
+                    16 => self.run_batch::<16>(robot, chunk),
+                    _ => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
+                })
+                .collect()
+        });
+        results.into_iter().flatten().collect()
     }
 
     /// Writes `trials.csv`, `rounds.csv` and `experiment.toml` into

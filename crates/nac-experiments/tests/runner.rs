@@ -262,7 +262,7 @@ fn bad_experiments_get_clear_errors() {
 }
 
 #[test]
-fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count() {
+fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count_or_batch() {
     let exp = paper::bad_prior();
     let file = root().join("assets/experiments/bad-prior.toml");
     let loaded = nac_experiments::BadPriorExperiment::from_toml_file(&file).unwrap_or_else(|e| panic!("{e}"));
@@ -276,9 +276,10 @@ fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count() 
     let robot = nac_multibody::Model::from_urdf_file(root().join(&small.robot)).unwrap();
     let mut texts = Vec::new();
     let mut dirs = Vec::new();
-    for threads in [1, 2] {
-        let out = small.run(&robot, threads).unwrap();
-        let dir = tmp(&format!("bad-prior-{threads}"));
+    // One trial at a time, and batches of 4 (4 + 2 trials), 8 (all 6) and the default.
+    for (threads, batch) in [(1, Some(1)), (2, Some(4)), (1, Some(8)), (2, None)] {
+        let out = small.run(&robot, threads, batch).unwrap();
+        let dir = tmp(&format!("bad-prior-{threads}-{batch:?}"));
         dirs.push(dir.clone());
         let written = small.write(&robot, &out, &dir).unwrap();
         texts.push((
@@ -286,8 +287,11 @@ fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count() 
             std::fs::read_to_string(written.join("rounds.csv")).unwrap(),
         ));
     }
-    assert_eq!(texts[0], texts[1]);
+    for t in &texts[1..] {
+        assert_eq!(&texts[0], t);
+    }
     assert_eq!(texts[0].0.lines().count(), 1 + 2 * 3);
+    assert!(small.run(&robot, 1, Some(3)).is_err(), "a batch width that is not compiled is refused");
     // The summary reads them back.
     let md = nac_experiments::summary::bad_prior_section(&dirs[0]).unwrap();
     assert!(md.contains("## bad-prior") && md.contains("indirect-current"), "{md}");

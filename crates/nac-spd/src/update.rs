@@ -143,6 +143,16 @@ struct EulerStep<'a> {
     h: f64,
 }
 
+/// [`euler_step`] inside a caller's own pulp dispatch (`simd`), so that a
+/// loop over many links is dispatched once: the same bits as
+/// [`euler_step`] (four-wide when `S` has four lanes, one number at a time
+/// otherwise).
+#[inline(always)]
+pub fn euler_step_in<S: pulp::Simd>(simd: S, p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
+    let out = pulp::WithSimd::with_simd(EulerStep { p: &p.data.0, b: &b.data.0, h }, simd);
+    Mat4::from_data(nalgebra::ArrayStorage(out))
+}
+
 impl pulp::WithSimd for EulerStep<'_> {
     type Output = Columns;
 
