@@ -452,9 +452,12 @@ impl Adaptation {
         }
     }
 
-    /// One control period `dt` of the law, given `b` (length `10 n`, from
-    /// [`nac_multibody::slotine_li_with_adjoint`] or the computed-torque
-    /// equivalent), writing the new estimates into `estimate`. Allocates
+    /// One control period `dt` of the law, given `b` (length `10 n`: the
+    /// Slotine-Li signal `Y^T r` of the controller's kernel, equal to
+    /// [`nac_multibody::slotine_li_with_adjoint`]'s to rounding, or the
+    /// computed-torque equivalent), writing the new estimates into
+    /// `estimate`. Every link is stepped first and its consistency tested
+    /// after (the same tests, which then overlap in the CPU). Allocates
     /// nothing.
     ///
     /// # Errors

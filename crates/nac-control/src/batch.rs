@@ -1,15 +1,18 @@
 //! `K` trials of one robot simulated in lockstep: a batched plant (one trial
-//! per SIMD lane) and the closed loop around it, with the controllers kept
-//! per trial.
+//! per SIMD lane) and the closed loop around it, with each controller's
+//! state kept per trial and their Slotine-Li torques computed as a batch.
 //!
 //! Lane `l` of [`BatchPlant::step`] is bit-identical to [`Plant::step`] of
 //! trial `l` (the plant's forward dynamics is the batched ABA on one lane,
 //! whose lanes do not depend on the batch width, see
 //! [`nac_multibody::batch`], and the integrators and friction here repeat
-//! the plant's arithmetic lane by lane), and [`simulate_batch`] runs
-//! the scalar simulator's own control-tick code for every lane, so every
-//! trial's [`SimOutcome`] equals what [`simulate`](crate::simulate) gives it,
-//! whatever `K` and whatever the other lanes do.
+//! the plant's arithmetic lane by lane). [`simulate_batch`] runs the scalar
+//! simulator's own control-tick code for every lane, except that the
+//! controllers' Slotine-Li torques and signals come from one call of the
+//! batched kernel (`SlotineLiBatch`), of which each controller's own
+//! computation is the one-lane case. So every trial's [`SimOutcome`] equals
+//! what [`simulate`](crate::simulate) gives it, whatever `K` and whatever
+//! the other lanes do.
 
 use crate::ControlError;
 use crate::controller::AdaptiveController;
@@ -289,9 +292,11 @@ impl<const K: usize> pulp::WithSimd for SemiImplicitEuler<'_, K> {
 /// identical to that of `simulate` (every number, bit for bit).
 ///
 /// At each control tick every running trial's own control-tick code runs
-/// on its lane's state (checks, measurement, controller, delay,
-/// saturation, metrics); then the batched plant takes the plant steps of
-/// all lanes at once. A trial that diverges, fails or reaches the end of its
+/// on its lane's state (checks, measurement, the controller's errors and
+/// reference signals), then the Slotine-Li torques and adaptation signals
+/// of all lanes in one batched call, then the rest of each tick
+/// (adaptation, delay, saturation, metrics); then the batched plant takes
+/// the plant steps of all lanes at once. A trial that diverges, fails or reaches the end of its
 /// reference drops out (its lane is frozen) while the others go on.
 ///
 /// The trials may differ in their true parameters, controllers, references,

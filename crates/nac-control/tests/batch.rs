@@ -232,3 +232,49 @@ fn trials_that_cannot_share_a_batch_are_refused() {
         Err(ControlError::InvalidSetting { .. })
     ));
 }
+
+/// The controllers' tick paths around the batched Slotine-Li kernel:
+/// diagonal gains (`u = Y Phi - K r`), the exact step in `P^-1`, a
+/// composite law, an estimate that cannot share the batch's kernel (another
+/// gravity: its lane computes on the controller's own one-lane kernel), and
+/// plain batched lanes. Every trial must equal `simulate` bit for bit.
+fn tick_paths() -> Vec<Setup> {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let noisy = |rng: &mut ChaCha8Rng, s: f64| perturbed_estimate(&wam(), &links(), s, rng).0;
+    // K = lambda diag(M(0)), as in the closed-loop tests (constant gains much
+    // larger on the light wrist are unstable under the 1 kHz hold).
+    let m0 = nac_multibody::crba(&wam(), &mut nac_multibody::Data::new(&wam()), &[0.0; 7]).unwrap().clone();
+    let k: Vec<f64> = (0..7).map(|i| 8.0 * m0[(i, i)]).collect();
+    let diagonal = ControlLaw::SlotineLi(SlotineLiGains::Diagonal { k, lambda: vec![8.0; 7] });
+    let mut out = Vec::new();
+    let e = noisy(&mut rng, 0.2);
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Natural(NaturalStep::Euler), 1.0));
+    let e = noisy(&mut rng, 0.2);
+    out.push(setup(wam(), e, diagonal, AdaptationLaw::Euclidean, 5e-5));
+    let e = noisy(&mut rng, 0.1);
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Natural(NaturalStep::ExactInverse), 1.0));
+    let e = noisy(&mut rng, 0.2);
+    let mut composite = setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Natural(NaturalStep::Euler), 1.0);
+    composite.controller = composite.controller.with_composite(1.0, 20.0).unwrap();
+    out.push(composite);
+    let mut e = noisy(&mut rng, 0.1);
+    e.set_gravity(nalgebra::Vector3::new(0.0, 0.0, -9.7));
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::Euclidean, 5e-5));
+    let e = noisy(&mut rng, 0.3);
+    out.push(setup(wam(), e, ControlLaw::paper(), AdaptationLaw::ConstPullback, 1.0));
+    out
+}
+
+#[test]
+fn every_tick_path_of_the_batched_controllers_equals_simulate() {
+    // The probe: the laws really adapt and the trials complete.
+    let mut probe = tick_paths();
+    for (i, s) in probe.iter_mut().enumerate() {
+        let before = s.controller.estimate().params().to_vec();
+        let o = simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config).unwrap();
+        assert_eq!(o.termination, Termination::Completed, "trial {i}");
+        assert_ne!(s.controller.estimate().params(), &before[..], "the estimate adapts");
+    }
+    batch_equals_scalar::<8>(tick_paths);
+    batch_equals_scalar::<16>(tick_paths);
+}

@@ -1,13 +1,20 @@
-//! Forward dynamics of `K` trials of one mechanism in lockstep, one trial
-//! per SIMD lane (structure of arrays), for Monte-Carlo studies that step
-//! many copies of the same robot.
+//! Dynamics of `K` trials of one mechanism in lockstep, one trial per SIMD
+//! lane (structure of arrays), for Monte-Carlo studies that step many
+//! copies of the same robot: the plant's forward dynamics and the
+//! controllers' Slotine-Li torques.
 //!
 //! - [`BatchModel`]: the shared structure, with per-lane inertias and
 //!   armatures (payloads and joint parameters may differ between trials).
 //! - [`BatchData`]: the preallocated workspace.
 //! - [`aba_batch`]: the articulated-body algorithm, lane `l` within
 //!   rounding of [`crate::aba`] on lane `l`'s inputs.
-//! - [`SingleLaneAba`]: the kernel for one trial, on slices.
+//! - [`SlotineLiBatch`]: Slotine-Li inverse dynamics and the adaptation
+//!   signal `b = Y^T r` with per-lane parameters, lane `l` within rounding
+//!   of [`crate::slotine_li_with_adjoint`].
+//! - [`SingleLaneAba`], [`SingleLaneSlotineLi`]: the kernels for one trial,
+//!   on slices.
+//! - [`dispatch`], [`native_width`]: the instruction set a batch width runs
+//!   under, and the width that suits the machine.
 //! - [`Lane`], [`V3`], [`M3`]: the lane types; [`sin_cos`], vector sines
 //!   and cosines.
 //!
