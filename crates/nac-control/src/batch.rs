@@ -296,8 +296,10 @@ impl<const K: usize> pulp::WithSimd for SemiImplicitEuler<'_, K> {
 /// reference signals), then the Slotine-Li torques and adaptation signals
 /// of all lanes in one batched call, then the rest of each tick
 /// (adaptation, delay, saturation, metrics); then the batched plant takes
-/// the plant steps of all lanes at once. A trial that diverges, fails or reaches the end of its
-/// reference drops out (its lane is frozen) while the others go on.
+/// the plant steps of all lanes at once. A trial that diverges, fails or
+/// reaches the end of its reference drops out (its lane is frozen) while the
+/// others go on. Afterwards each `plants[l]` holds its trial's last state,
+/// as after `simulate`.
 ///
 /// The trials may differ in their true parameters, controllers, references,
 /// sensing, delay, torque limits and divergence bound, but must share the
@@ -362,13 +364,11 @@ pub fn simulate_batch<const K: usize>(
             if !running[l] {
                 continue;
             }
-            let start = if k < runs[l].ticks {
-                batch.state(l, &mut q, &mut qd);
-                plants[l].set_state(&q, &qd);
-                runs[l].tick_begin(k, &mut plants[l], &controllers[l])
-            } else {
-                None
-            };
+            // The plant holds the lane's state, as `simulate`'s does at
+            // this point (also when the reference has ended).
+            batch.state(l, &mut q, &mut qd);
+            plants[l].set_state(&q, &qd);
+            let start = if k < runs[l].ticks { runs[l].tick_begin(k, &mut plants[l], &controllers[l]) } else { None };
             let Some(start) = start else {
                 running[l] = false;
                 batch.freeze(l);
@@ -437,6 +437,10 @@ pub fn simulate_batch<const K: usize>(
                 }
             }
         }
+    }
+    for l in (0..lanes).filter(|&l| running[l]) {
+        batch.state(l, &mut q, &mut qd);
+        plants[l].set_state(&q, &qd);
     }
     let wall = start.elapsed().as_secs_f64() / lanes as f64;
     Ok(runs.into_iter().enumerate().map(|(l, run)| run.finish(&plants[l], &controllers[l], wall)).collect())

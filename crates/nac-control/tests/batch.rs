@@ -160,9 +160,14 @@ fn strip(mut o: SimOutcome) -> SimOutcome {
 }
 
 fn batch_equals_scalar<const K: usize>(make: impl Fn() -> Vec<Setup>) {
+    let mut final_states = Vec::new();
     let expected: Vec<SimOutcome> = make()
         .into_iter()
-        .map(|mut s| strip(simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config).unwrap()))
+        .map(|mut s| {
+            let o = strip(simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config).unwrap());
+            final_states.push(format!("{:?} {:?}", s.plant.q(), s.plant.qd()));
+            o
+        })
         .collect();
     let (mut plants, mut controllers, mut references, mut configs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for s in make() {
@@ -177,6 +182,12 @@ fn batch_equals_scalar<const K: usize>(make: impl Fn() -> Vec<Setup>) {
         // Debug prints every f64 exactly (shortest round trip, the sign of
         // zero, NaN), and NaN != NaN would defeat `==` on a failed lane's record.
         assert_eq!(format!("{:?}", strip(g)), format!("{e:?}"), "K={K} trial {l}");
+        // The plants are left where `simulate` leaves them.
+        assert_eq!(
+            format!("{:?} {:?}", plants[l].q(), plants[l].qd()),
+            final_states[l],
+            "K={K} trial {l}: final state"
+        );
     }
 }
 
