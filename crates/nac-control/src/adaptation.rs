@@ -37,7 +37,7 @@
 
 use crate::ControlError;
 use nac_multibody::{JointParams, Model};
-use nac_spd::update::{NaturalStep, congruence, euler_step_in};
+use nac_spd::update::{NaturalStep, congruence, dispatch_four_wide, euler_step_in};
 use nac_spd::{
     Cholesky4, Mat4, Vec10, adjoint, bregman_divergence, consistency, inertial_params, pseudo_inertia, scalar,
 };
@@ -474,14 +474,7 @@ impl Adaptation {
         }
         if self.law == AdaptationLaw::Natural(NaturalStep::Euler) {
             // The paper's step for every link under one AVX2 dispatch.
-            let op = NaturalEulerLinks { links: &mut self.links, b, h, estimate };
-            #[cfg(target_arch = "x86_64")]
-            return match pulp::x86::V3::try_new() {
-                Some(simd) => pulp::Simd::vectorize(simd, op),
-                None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
-            };
-            #[cfg(not(target_arch = "x86_64"))]
-            return pulp::Arch::new().dispatch(op);
+            return dispatch_four_wide(NaturalEulerLinks { links: &mut self.links, b, h, estimate });
         }
         // The steps first, then the consistency tests (as for the natural
         // law's Euler step above): on an error, the links stepped so far are

@@ -66,6 +66,25 @@ pub fn symmetrize(m: &Mat4) -> Mat4 {
     (m + m.transpose()) * 0.5
 }
 
+/// Runs `op` under AVX2+FMA (x86-64-v3) where the CPU has it, else in the
+/// baseline: four-wide vectors, which fit a 4x4 column. Not AVX-512, under
+/// which the four-wide paths here would fall back to one number at a time.
+/// The dispatch of [`euler_step`], [`congruence`], the adaptation laws' loop
+/// over links in `nac-control`, and the narrow batches of
+/// `nac_multibody::batch`; `op`'s body should be `#[inline(always)]` for the
+/// instruction set to reach it. The instruction set never changes a result
+/// here (Rust does not fuse a multiply and an add on its own).
+#[inline(always)]
+pub fn dispatch_four_wide<Op: pulp::WithSimd>(op: Op) -> Op::Output {
+    #[cfg(target_arch = "x86_64")]
+    return match pulp::x86::V3::try_new() {
+        Some(simd) => pulp::Simd::vectorize(simd, op),
+        None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    pulp::Arch::new().dispatch(op)
+}
+
 /// The explicit Euler step `P - h P B P` (paper sec. V), symmetrised:
 /// `sym(P - ((P B) P) h)` with `sym(M) = (M + M^T) / 2`. It can leave the
 /// positive-definite cone: with `P = L L^T` it equals `L (1 - h S) L^T`,
@@ -85,16 +104,7 @@ pub fn symmetrize(m: &Mat4) -> Mat4 {
 /// behaves as before too.
 #[inline]
 pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
-    let op = EulerStep { p: &p.data.0, b: &b.data.0, h };
-    // AVX2's four lanes fit a 4x4 column; AVX-512 would only take the
-    // scalar path below.
-    #[cfg(target_arch = "x86_64")]
-    let out = match pulp::x86::V3::try_new() {
-        Some(simd) => pulp::Simd::vectorize(simd, op),
-        None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let out = pulp::Arch::new().dispatch(op);
+    let out = dispatch_four_wide(EulerStep { p: &p.data.0, b: &b.data.0, h });
     Mat4::from_data(nalgebra::ArrayStorage(out))
 }
 
@@ -104,14 +114,7 @@ pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
 /// pullback law's step is `f^-1(P_0 f^*(b) P_0)`.
 #[inline]
 pub fn congruence(p: &Mat4, b: &Mat4) -> Mat4 {
-    let op = Congruence { p: &p.data.0, b: &b.data.0 };
-    #[cfg(target_arch = "x86_64")]
-    let out = match pulp::x86::V3::try_new() {
-        Some(simd) => pulp::Simd::vectorize(simd, op),
-        None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
-    };
-    #[cfg(not(target_arch = "x86_64"))]
-    let out = pulp::Arch::new().dispatch(op);
+    let out = dispatch_four_wide(Congruence { p: &p.data.0, b: &b.data.0 });
     Mat4::from_data(nalgebra::ArrayStorage(out))
 }
 

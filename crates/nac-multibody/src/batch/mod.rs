@@ -84,18 +84,7 @@ pub use slotine::SlotineLiBatch;
 /// `#[inline(always)]` for the instruction set to reach it.
 #[inline(always)]
 pub fn dispatch<const K: usize, Op: pulp::WithSimd>(op: Op) -> Op::Output {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if K >= 8 {
-            return pulp::Arch::new().dispatch(op);
-        }
-        match pulp::x86::V3::try_new() {
-            Some(simd) => pulp::Simd::vectorize(simd, op),
-            None => pulp::Simd::vectorize(pulp::Scalar::new(), op),
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    pulp::Arch::new().dispatch(op)
+    if K >= 8 { pulp::Arch::new().dispatch(op) } else { nac_spd::update::dispatch_four_wide(op) }
 }
 
 /// The batch width that suits this machine: 8 where AVX-512 (x86-64-v4) is
