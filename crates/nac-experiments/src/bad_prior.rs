@@ -28,9 +28,10 @@
 
 use crate::ExperimentError;
 use crate::spec::{ControllerSpec, Experiment, PayloadSpec, SimSpec};
+use crate::trial::{Simulation, simulate_together};
 use nac_control::{
     Adaptation, AdaptationLaw, AdaptiveController, IndirectPrior, IndirectSettings, Plant, Reference, SimOutcome,
-    Termination, composite_law_from_name, simulate, simulate_batch,
+    Termination, composite_law_from_name, simulate,
 };
 use nac_multibody::Model;
 use rayon::prelude::*;
@@ -184,14 +185,6 @@ pub fn converge_round(rms: &[f64]) -> Option<usize> {
         r -= 1;
     }
     Some(r)
-}
-
-/// What [`BadPriorExperiment::setup`] prepares for one trial.
-struct BadPriorSetup {
-    plant: Plant,
-    controller: AdaptiveController,
-    reference: Reference,
-    config: nac_control::SimConfig,
 }
 
 /// The distance of a guess from a truth (module docs).
@@ -409,7 +402,7 @@ impl BadPriorExperiment {
     }
 
     /// The plant, controller, reference and settings of one trial.
-    fn setup(&self, robot: &Model, trial: &BadPriorTrial) -> Result<BadPriorSetup, ExperimentError> {
+    fn setup(&self, robot: &Model, trial: &BadPriorTrial) -> Result<Simulation, ExperimentError> {
         let fail = |m: String| self.trial_error(trial, m);
         let (truth, estimate) = self.models(robot, trial.guess, trial.payload)?;
         let base = self.as_experiment();
@@ -439,7 +432,7 @@ impl BadPriorExperiment {
         .map_err(|e| fail(e.to_string()))?;
         let reference = Reference::Rounds { period: self.period, amplitudes: vec![self.amplitude; self.rounds] };
         let plant = Plant::new(truth, config.integrator);
-        Ok(BadPriorSetup { plant, controller, reference, config })
+        Ok(Simulation { plant, controller, reference, config })
     }
 
     /// A trial's output from its simulation.
@@ -468,18 +461,11 @@ impl BadPriorExperiment {
         let Ok(setups) = trials.iter().map(|t| self.setup(robot, t)).collect::<Result<Vec<_>, _>>() else {
             return scalar();
         };
-        let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
-        for s in setups {
-            plants.push(s.plant);
-            controllers.push(s.controller);
-            references.push(s.reference);
-            configs.push(s.config);
-        }
-        match simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs) {
-            Ok(outcomes) => outcomes
+        match simulate_together::<K>(setups) {
+            Ok(runs) => runs
                 .into_iter()
-                .zip(trials.iter().zip(&controllers))
-                .map(|(outcome, (trial, controller))| Ok(Self::output(trial, outcome, controller)))
+                .zip(trials)
+                .map(|((outcome, controller), trial)| Ok(Self::output(trial, outcome, &controller)))
                 .collect(),
             Err(_) => scalar(),
         }

@@ -332,11 +332,37 @@ const SENSOR_SALT: u64 = 0x5345_4E53_4F52_2121;
 
 /// Everything one trial simulates: the true plant, the controller, the
 /// reference and the simulation settings.
+/// One closed loop to simulate: the true robot, its controller, the
+/// reference and the settings.
+pub(crate) struct Simulation {
+    pub(crate) plant: Plant,
+    pub(crate) controller: AdaptiveController,
+    pub(crate) reference: Reference,
+    pub(crate) config: SimConfig,
+}
+
+/// Simulates up to `K` closed loops together ([`nac_control::simulate_batch`],
+/// each lane bit-identical to the loop alone) and returns each one's outcome
+/// with its controller as the run left it.
+///
+/// # Errors
+/// As `simulate_batch` (for example loops that cannot share a batch).
+pub(crate) fn simulate_together<const K: usize>(
+    sims: impl IntoIterator<Item = Simulation>,
+) -> Result<Vec<(SimOutcome, AdaptiveController)>, nac_control::ControlError> {
+    let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
+    for s in sims {
+        plants.push(s.plant);
+        controllers.push(s.controller);
+        references.push(s.reference);
+        configs.push(s.config);
+    }
+    let outcomes = simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs)?;
+    Ok(outcomes.into_iter().zip(controllers).collect())
+}
+
 struct TrialSetup {
-    plant: Plant,
-    controller: AdaptiveController,
-    reference: Reference,
-    config: SimConfig,
+    sim: Simulation,
     redraws: usize,
 }
 
@@ -373,7 +399,7 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
     plant.set_friction(exp.plant.friction_law()).map_err(|e| fail(e.to_string()))?;
     plant.set_torque_limits(limits.as_deref()).map_err(|e| fail(e.to_string()))?;
     let reference = exp.reference();
-    Ok(TrialSetup { plant, controller, reference, config, redraws })
+    Ok(TrialSetup { sim: Simulation { plant, controller, reference, config }, redraws })
 }
 
 /// Runs one trial to completion (or divergence).
@@ -381,7 +407,8 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
 /// # Errors
 /// [`ExperimentError::Trial`] if the controller cannot be set up.
 pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialOutput, ExperimentError> {
-    let TrialSetup { mut plant, mut controller, reference, config, redraws } = setup(exp, robot, trial)?;
+    let TrialSetup { sim: Simulation { mut plant, mut controller, reference, config }, redraws } =
+        setup(exp, robot, trial)?;
     let outcome = simulate(&mut plant, &mut controller, &reference, &config)
         .map_err(|e| trial_error(exp, trial, e.to_string()))?;
     Ok(TrialOutput { trial: trial.clone(), outcome, redraws })
@@ -408,20 +435,12 @@ pub fn run_batch<const K: usize>(
     let Ok(setups) = trials.iter().map(|t| setup(exp, robot, t)).collect::<Result<Vec<_>, _>>() else {
         return scalar();
     };
-    let mut redraws = Vec::with_capacity(setups.len());
-    let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
-    for s in setups {
-        plants.push(s.plant);
-        controllers.push(s.controller);
-        references.push(s.reference);
-        configs.push(s.config);
-        redraws.push(s.redraws);
-    }
-    match simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs) {
-        Ok(outcomes) => outcomes
+    let redraws: Vec<usize> = setups.iter().map(|s| s.redraws).collect();
+    match simulate_together::<K>(setups.into_iter().map(|s| s.sim)) {
+        Ok(runs) => runs
             .into_iter()
             .zip(trials.iter().zip(redraws))
-            .map(|(outcome, (trial, redraws))| Ok(TrialOutput { trial: trial.clone(), outcome, redraws }))
+            .map(|((outcome, _), (trial, redraws))| Ok(TrialOutput { trial: trial.clone(), outcome, redraws }))
             .collect(),
         Err(_) => scalar(),
     }
