@@ -51,8 +51,6 @@ pub struct BatchPlant<const K: usize> {
     q_tmp: Vec<Lane<K>>,
     v_tmp: Vec<Lane<K>>,
     errors: [Option<DynamicsError>; K],
-    /// Whether `errors` holds any error (cleared at the next step).
-    any_error: bool,
 }
 
 impl<const K: usize> BatchPlant<K> {
@@ -94,7 +92,6 @@ impl<const K: usize> BatchPlant<K> {
             q_tmp: z(),
             v_tmp: z(),
             errors: std::array::from_fn(|_| None),
-            any_error: false,
         };
         for (l, p) in plants.iter().enumerate() {
             out.friction[l] = *p.friction();
@@ -190,7 +187,6 @@ impl<const K: usize> BatchPlant<K> {
             for l in 0..K {
                 if bad.contains(l) && !failed.contains(l) {
                     self.errors[l] = self.data.lane_error(l);
-                    self.any_error = true;
                     *failed = failed.with(l);
                 }
             }
@@ -203,10 +199,9 @@ impl<const K: usize> BatchPlant<K> {
     /// states are left where the step started.
     pub fn step(&mut self, dt: f64) -> LaneMask {
         let n = self.nv();
-        if std::mem::take(&mut self.any_error) {
-            for e in &mut self.errors {
-                *e = None;
-            }
+        // The last step's errors, if any (rare: a scan, not a write per lane).
+        if self.errors.iter().any(Option::is_some) {
+            self.errors = std::array::from_fn(|_| None);
         }
         let mut failed = LaneMask::NONE;
         let dt_l = Lane::splat(dt);
