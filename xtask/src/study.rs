@@ -102,7 +102,7 @@ struct SweepArgs {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// Trials stepped together on the batched plant, one per SIMD lane
-    /// (1 = scalar plant; 2, 4, 8 or 16; default: 8 where the CPU has
+    /// (1 = scalar plant; 4 or 8; default: 8 where the CPU has
     /// AVX-512, else 4). Results are identical for every width.
     #[arg(long)]
     batch: Option<usize>,
@@ -123,7 +123,7 @@ struct ReproduceArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Trials stepped together on the batched plant, one per SIMD lane
-    /// (1 = scalar plant; 2, 4, 8 or 16; default: 8 where the CPU has
+    /// (1 = scalar plant; 4 or 8; default: 8 where the CPU has
     /// AVX-512, else 4). Results are identical for every width.
     #[arg(long)]
     batch: Option<usize>,

@@ -500,10 +500,8 @@ impl BadPriorExperiment {
             trials
                 .par_chunks(width)
                 .map(|chunk| match width {
-                    2 => self.run_batch::<2>(robot, chunk),
                     4 => self.run_batch::<4>(robot, chunk),
                     8 => self.run_batch::<8>(robot, chunk),
-                    16 => self.run_batch::<16>(robot, chunk),
                     _ => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
                 })
                 .collect()

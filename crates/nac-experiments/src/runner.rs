@@ -66,7 +66,7 @@ pub struct RunOptions {
     /// Run only this shard (into `<out>/shards/K-of-N/`).
     pub shard: Option<Shard>,
     /// Trials stepped together on the batched plant, one per SIMD lane:
-    /// 1 (the scalar plant), 2, 4, 8 or 16; `None` for
+    /// 1 (the scalar plant), 4 or 8 ([`BATCH_WIDTHS`]); `None` for
     /// [`default_batch`]. The files are the same for every width.
     pub batch: Option<usize>,
     /// Stop after writing this many new trials, dropping whatever else has
@@ -82,8 +82,13 @@ pub fn default_batch() -> usize {
     nac_multibody::batch::native_width()
 }
 
-/// The batch widths the sweep is compiled for.
-pub const BATCH_WIDTHS: [usize; 5] = [1, 2, 4, 8, 16];
+/// The batch widths the sweep is compiled for: 1 (the scalar plant) and the
+/// widths [`default_batch`] picks, 4 (AVX2, or two-wide SSE2 and NEON) and 8
+/// (AVX-512). Each compiled width costs about 15 s of CPU time in a fresh
+/// build of this crate, and widths 2 and 16 were slower than 4 and 8 on
+/// both instruction sets (`docs/benchmarks.md`, "Trials per second per
+/// core"; the batched kernels themselves take any width).
+pub const BATCH_WIDTHS: [usize; 3] = [1, 4, 8];
 
 /// Runs `trials` on a batch of `width` lanes.
 fn run_trials(
@@ -93,10 +98,8 @@ fn run_trials(
     trials: &[Trial],
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
     match width {
-        2 => run_batch::<2>(exp, robot, trials),
         4 => run_batch::<4>(exp, robot, trials),
         8 => run_batch::<8>(exp, robot, trials),
-        16 => run_batch::<16>(exp, robot, trials),
         _ => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
     }
 }

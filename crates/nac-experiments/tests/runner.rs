@@ -68,7 +68,7 @@ fn the_batch_width_and_the_thread_count_leave_every_file_unchanged() {
     let scalar = tmp("width1");
     run_to(&exp, &scalar, &RunOptions { threads: 1, batch: Some(1), ..RunOptions::default() });
     let want = files(&scalar.join("small"));
-    for (threads, batch) in [(2, Some(2)), (1, Some(4)), (2, Some(16)), (2, None)] {
+    for (threads, batch) in [(2, Some(4)), (1, Some(4)), (2, Some(8)), (1, Some(8)), (2, None)] {
         let out = tmp(&format!("width-{threads}-{batch:?}"));
         let r = run_to(&exp, &out, &RunOptions { threads, batch, ..RunOptions::default() });
         assert_eq!(r.ran, 24);
@@ -82,9 +82,11 @@ fn the_batch_width_and_the_thread_count_leave_every_file_unchanged() {
     assert_eq!(files(&part.join("small")), want);
     // A width the sweep is not built for is refused.
     let robot = load_robot(&exp, &root()).unwrap();
-    let e = run(&exp, &robot, &tmp("width3"), &RunOptions { batch: Some(3), ..RunOptions::default() }, &mut |_, _| {})
-        .unwrap_err();
-    assert!(e.to_string().contains("batch width 3"), "{e}");
+    for width in [2, 3, 16] {
+        let opts = RunOptions { batch: Some(width), ..RunOptions::default() };
+        let e = run(&exp, &robot, &tmp(&format!("width{width}")), &opts, &mut |_, _| {}).unwrap_err();
+        assert!(e.to_string().contains(&format!("batch width {width}")), "{e}");
+    }
 }
 
 #[test]

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// `out_dir/<name>/` (`trials.csv`, `rounds.csv`, ...), exactly as
 /// `cargo xtask sweep --experiment FILE` does: trials seeded from
 /// (seed, case, draw), written in trial order, so the files do not depend
-/// on `threads` (0: one per core) or `batch` (1, 2, 4, 8 or 16 lanes of
+/// on `threads` (0: one per core) or `batch` (1, 4 or 8 lanes of
 /// the batched plant; default 8 with AVX-512, else 4). A folder with some trials already done
 /// is resumed. The experiment's `robot` path, when relative, is taken from
 /// `root` (default: the current directory). Runs without holding the GIL.
