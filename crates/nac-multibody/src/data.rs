@@ -42,6 +42,12 @@ pub struct Data {
     pub(crate) bc: Vec<CoriolisFactor>,
     pub(crate) s_world: Vec<Motion>,
     pub(crate) sdot_world: Vec<Motion>,
+    /// CRBA's four-wide workspace: poses (three rotation columns and the
+    /// translation), joint screws (`[w; v]`) and composite inertias (three
+    /// columns of `bar I` and `[h, m]`), each 3-vector padded with a zero.
+    pub(crate) crba_pose: Vec<[[f64; 4]; 4]>,
+    pub(crate) crba_screw: Vec<[[f64; 4]; 2]>,
+    pub(crate) crba_composite: Vec<[[f64; 4]; 4]>,
     pub(crate) mass: DMatrix<f64>,
     // Subtree masses and first moments in base coordinates (gravity).
     pub(crate) sub_mass: Vec<f64>,
@@ -96,6 +102,9 @@ impl Data {
             bc: vec![CoriolisFactor::zero(); n],
             s_world: vec![Motion::zero(); n],
             sdot_world: vec![Motion::zero(); n],
+            crba_pose: vec![[[0.0; 4]; 4]; n],
+            crba_screw: vec![[[0.0; 4]; 2]; n],
+            crba_composite: vec![[[0.0; 4]; 4]; n],
             mass: DMatrix::zeros(n, n),
             sub_mass: vec![0.0; n],
             sub_moment: vec![Vec3::zeros(); n],
