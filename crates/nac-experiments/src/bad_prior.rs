@@ -500,9 +500,14 @@ impl BadPriorExperiment {
             trials
                 .par_chunks(width)
                 .map(|chunk| match width {
+                    1 => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
                     4 => self.run_batch::<4>(robot, chunk),
                     8 => self.run_batch::<8>(robot, chunk),
-                    _ => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
+                    // Listed in `BATCH_WIDTHS` but not compiled here: an
+                    // error, never a silent fall-back.
+                    other => {
+                        chunk.iter().map(|_| Err(self.invalid(format!("batch width {other}: not compiled")))).collect()
+                    }
                 })
                 .collect()
         });

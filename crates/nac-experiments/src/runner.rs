@@ -98,9 +98,21 @@ fn run_trials(
     trials: &[Trial],
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
     match width {
+        1 => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
         4 => run_batch::<4>(exp, robot, trials),
         8 => run_batch::<8>(exp, robot, trials),
-        _ => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
+        // A width in `BATCH_WIDTHS` without its arm here: an error rather
+        // than a silent fall-back to the scalar plant (the tests run every
+        // listed width).
+        other => trials.iter().map(|_| Err(unsupported_width(exp, other))).collect(),
+    }
+}
+
+/// The error for a batch width the sweep is not compiled for.
+pub(crate) fn unsupported_width(exp: &Experiment, width: usize) -> ExperimentError {
+    ExperimentError::Invalid {
+        experiment: exp.name.clone(),
+        message: format!("batch width {width}: must be one of {BATCH_WIDTHS:?}"),
     }
 }
 
@@ -153,10 +165,7 @@ pub fn run(
 
     let width = options.batch.unwrap_or_else(default_batch);
     if !BATCH_WIDTHS.contains(&width) {
-        return Err(ExperimentError::Invalid {
-            experiment: exp.name.clone(),
-            message: format!("batch width {width}: must be one of {BATCH_WIDTHS:?}"),
-        });
+        return Err(unsupported_width(exp, width));
     }
     // This shard's trials, by position: computed from their index, never listed.
     let space = TrialSpace::new(exp)?;

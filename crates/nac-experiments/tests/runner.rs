@@ -68,7 +68,12 @@ fn the_batch_width_and_the_thread_count_leave_every_file_unchanged() {
     let scalar = tmp("width1");
     run_to(&exp, &scalar, &RunOptions { threads: 1, batch: Some(1), ..RunOptions::default() });
     let want = files(&scalar.join("small"));
-    for (threads, batch) in [(2, Some(4)), (1, Some(4)), (2, Some(8)), (1, Some(8)), (2, None)] {
+    // Every width the sweep is compiled for, on one and two threads, and the
+    // machine's default.
+    let mut cases: Vec<(usize, Option<usize>)> =
+        BATCH_WIDTHS.iter().flat_map(|&w| [(2, Some(w)), (1, Some(w))]).collect();
+    cases.push((2, None));
+    for (threads, batch) in cases {
         let out = tmp(&format!("width-{threads}-{batch:?}"));
         let r = run_to(&exp, &out, &RunOptions { threads, batch, ..RunOptions::default() });
         assert_eq!(r.ran, 24);
@@ -278,8 +283,12 @@ fn bad_prior_matches_its_bundled_file_and_does_not_depend_on_the_thread_count_or
     let robot = nac_multibody::Model::from_urdf_file(root().join(&small.robot)).unwrap();
     let mut texts = Vec::new();
     let mut dirs = Vec::new();
-    // One trial at a time, and batches of 4 (4 + 2 trials), 8 (all 6) and the default.
-    for (threads, batch) in [(1, Some(1)), (2, Some(4)), (1, Some(8)), (2, None)] {
+    // Every compiled width (one trial at a time, batches of 4: 4 + 2 trials,
+    // of 8: all 6) and the default.
+    let mut cases: Vec<(usize, Option<usize>)> =
+        BATCH_WIDTHS.iter().enumerate().map(|(k, &w)| (1 + k % 2, Some(w))).collect();
+    cases.push((2, None));
+    for (threads, batch) in cases {
         let out = small.run(&robot, threads, batch).unwrap();
         let dir = tmp(&format!("bad-prior-{threads}-{batch:?}"));
         dirs.push(dir.clone());
