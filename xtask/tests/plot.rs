@@ -1,8 +1,8 @@
 //! End-to-end tests of the figure renderer on synthetic CSV files.
 //!
-//! Each test writes its own folder under `std::env::temp_dir()/nac-plot-tests/`
-//! (removed at the start of the test and left in place afterwards, so the
-//! figures can be inspected).
+//! Each test writes its own folder under `target/tmp/nac-plot-tests/`
+//! (cargo's `CARGO_TARGET_TMPDIR`; removed at the start of the test and left
+//! in place afterwards, so the figures can be inspected).
 
 use std::fmt::Write as _;
 use std::fs;
@@ -13,7 +13,7 @@ use xtask::plot::{Law, PlotError, plot_all};
 
 /// A fresh, empty directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join("nac-plot-tests").join(name);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("nac-plot-tests").join(name);
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
     dir

@@ -7,7 +7,7 @@ use std::path::Path;
 #[test]
 fn sweep_on_the_panda_writes_the_wam_layout_under_its_own_folder() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let out = std::env::temp_dir().join(format!("nac-xtask-robot-{}", std::process::id()));
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("nac-xtask-robot");
     let _ = std::fs::remove_dir_all(&out);
     let panda = root.join("assets/robots/panda.urdf");
     let args: Vec<String> = ["sweep", "--experiment", "fig1", "--quick", "--draws", "1", "--threads", "2", "--robot"]

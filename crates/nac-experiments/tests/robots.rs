@@ -116,7 +116,7 @@ fn a_short_sweep_on_the_panda_writes_the_usual_files() {
     e.cases = Cases::Noise { sigmas: vec![0.2] };
     e.trajectory.amplitudes = vec![0.8];
     e.trajectory.period = 1.0;
-    let out = std::env::temp_dir().join(format!("nac-robots-test-{}", std::process::id()));
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("nac-robots-test");
     let _ = std::fs::remove_dir_all(&out);
     let robot = load_robot(&e, &root()).unwrap();
     let r = run(&e, &robot, &out, &RunOptions::default(), &mut |_, _| {}).unwrap();

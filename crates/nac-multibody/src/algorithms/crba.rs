@@ -26,8 +26,11 @@ use nalgebra::DMatrix;
 /// `fma(a_2, b_2, fma(a_1, b_1, a_0 b_0))`. The joints' sines and cosines
 /// are the batch kernels' vector ones ([`crate::batch::sin_cos`], within one
 /// unit in the last place of libm's). On a machine without FMA,
-/// `f64::mul_add` is libm's correctly rounded `fma`, so the result is the
-/// same everywhere. It agrees with the inverse dynamics
+/// `f64::mul_add` is libm's `fma`, correctly rounded in glibc and musl, so
+/// the result is the same there too (`docs/dependencies.md` on C runtimes
+/// whose `fma` is not). The composites' 3x3 blocks are symmetric only to
+/// rounding (each column is formed on its own); `M` is exactly symmetric,
+/// each off-diagonal entry being computed once and stored twice. It agrees with the inverse dynamics
 /// (`M e_j = RNEA(q, 0, e_j) - RNEA(q, 0, 0)`) to rounding, not bit for
 /// bit; so do the poses it leaves for [`Data::body_pose`].
 ///
@@ -380,55 +383,156 @@ mod tests {
     use crate::{JointLimits, ModelBuilder};
     use nac_spatial::{Vec10, exp_so3};
 
-    /// A branched tree with every kind of joint the kernel distinguishes:
-    /// revolute about each signed coordinate axis, revolute about a general
-    /// axis, prismatic (aligned and tilted), and rotated placements.
-    fn tree() -> Model {
-        let spec = [
-            (None, JointKind::Revolute, Vec3::z()),
-            (Some(0), JointKind::Prismatic, Vec3::new(0.3, -0.2, 1.0)),
-            (Some(0), JointKind::Revolute, Vec3::new(1.0, 2.0, -0.5)),
-            (Some(1), JointKind::Revolute, Vec3::x()),
-            (Some(2), JointKind::Prismatic, Vec3::y()),
-            (Some(4), JointKind::Revolute, -Vec3::y()),
-            (Some(3), JointKind::Revolute, -Vec3::z()),
-        ];
-        let mut b = ModelBuilder::new("tree");
-        for (k, (parent, kind, axis)) in spec.into_iter().enumerate() {
+    /// Mass 1.5, centre of mass (0.1, -0.05, 0.2), a full rotational inertia
+    /// about the origin: consistent.
+    const PHI: [f64; 10] = [1.5, 0.15, -0.075, 0.3, 0.2, 0.25, 0.15, 0.01, -0.02, 0.015];
+
+    /// Bodies `spec = (parent, kind, axis)` on rotated, offset placements,
+    /// with armature on every joint.
+    fn model(name: &str, spec: &[(Option<usize>, JointKind, Vec3)]) -> Model {
+        let mut b = ModelBuilder::new(name);
+        for (k, &(parent, kind, axis)) in spec.iter().enumerate() {
             let x = k as f64;
             let placement = Se3::new(
                 exp_so3(&Vec3::new(0.3 * x - 0.7, 1.1 - 0.2 * x, 0.5 + 0.1 * x)),
                 Vec3::new(0.1 * x, -0.2, 0.3 - 0.05 * x),
             );
-            // Mass 1.5, centre of mass (0.1, -0.05, 0.2), a full rotational
-            // inertia about the origin: consistent.
-            let phi = Vec10::from([1.5, 0.15, -0.075, 0.3, 0.2, 0.25, 0.15, 0.01, -0.02, 0.015]);
-            b.add_body(format!("b{k}"), parent, format!("j{k}"), kind, axis, placement, JointLimits::NONE, phi)
-                .unwrap();
+            b.add_body(
+                format!("b{k}"),
+                parent,
+                format!("j{k}"),
+                kind,
+                axis,
+                placement,
+                JointLimits::NONE,
+                Vec10::from(PHI),
+            )
+            .unwrap();
         }
-        b.build(true).unwrap()
+        let mut m = b.build(true).unwrap();
+        for j in 0..m.nv() {
+            let psi = crate::JointParams { armature: 0.01 * (j + 1) as f64, ..crate::JointParams::ZERO };
+            m.set_joint_params(j, psi).unwrap();
+        }
+        m
+    }
+
+    /// Every kind of joint the kernel distinguishes: revolute about each
+    /// signed coordinate axis and about a general axis, prismatic (aligned
+    /// and tilted); a branched tree, and chains of 1 to 5 bodies (fewer
+    /// than the four joints whose sines one vector call computes, and more).
+    fn models() -> Vec<Model> {
+        use JointKind::{Prismatic, Revolute};
+        let tree = [
+            (None, Revolute, Vec3::z()),
+            (Some(0), Prismatic, Vec3::new(0.3, -0.2, 1.0)),
+            (Some(0), Revolute, Vec3::new(1.0, 2.0, -0.5)),
+            (Some(1), Revolute, Vec3::x()),
+            (Some(2), Prismatic, Vec3::y()),
+            (Some(4), Revolute, -Vec3::y()),
+            (Some(3), Revolute, -Vec3::z()),
+            (Some(6), Revolute, Vec3::y()),
+            (Some(0), Revolute, -Vec3::x()),
+        ];
+        let chain = [Vec3::y(), -Vec3::x(), -Vec3::z(), Vec3::new(0.2, -1.0, 0.4), Vec3::x()];
+        let mut out = vec![model("tree", &tree)];
+        for n in 1..=chain.len() {
+            let spec: Vec<_> =
+                (0..n).map(|k| (k.checked_sub(1), if k == 3 { Prismatic } else { Revolute }, chain[k])).collect();
+            out.push(model(&format!("chain{n}"), &spec));
+        }
+        let asset = |name: &str| format!("{}/../../assets/robots/{name}", env!("CARGO_MANIFEST_DIR"));
+        for name in ["wam7.urdf", "panda.urdf", "ur5.urdf"] {
+            out.push(Model::from_urdf_file(asset(name)).unwrap());
+        }
+        out
+    }
+
+    /// Joint positions: ordinary ones, and ones the vector sines hand to
+    /// libm (beyond 1e5 rad, infinite, NaN), signed zeros and quarter turns.
+    fn positions(n: usize) -> Vec<Vec<f64>> {
+        let mut out: Vec<Vec<f64>> =
+            (0..12).map(|s| (0..n).map(|i| (1.7 * (s * n + i) as f64).sin() * 3.0).collect()).collect();
+        let special = [0.0, -0.0, std::f64::consts::FRAC_PI_2, -2.5e5, 1e300, f64::INFINITY, f64::NAN, 7.5e5];
+        for (s, _) in special.iter().enumerate() {
+            out.push((0..n).map(|i| special[(s + i) % special.len()]).collect());
+        }
+        out
+    }
+
+    /// The bits of a buffer, every NaN as one value.
+    fn bits(x: impl IntoIterator<Item = f64>) -> Vec<u64> {
+        x.into_iter().map(|v| if v.is_nan() { u64::MAX } else { v.to_bits() }).collect()
+    }
+
+    fn workspace_bits(d: &Data) -> Vec<u64> {
+        let flat = |v: &[[[f64; 4]; 4]]| v.iter().flatten().flatten().copied().collect::<Vec<f64>>();
+        let screws: Vec<f64> = d.crba_screw.iter().flatten().flatten().copied().collect();
+        let poses: Vec<f64> = (0..d.n).flat_map(|i| d.x_world[i].to_homogeneous().as_slice().to_vec()).collect();
+        bits(d.mass.iter().copied().chain(flat(&d.crba_pose)).chain(flat(&d.crba_composite)).chain(screws).chain(poses))
     }
 
     /// The vector and the portable kernels perform the same correctly
-    /// rounded operations, so they must agree bit for bit, poses included.
+    /// rounded operations, so they agree bit for bit (signed zeros
+    /// included), in the mass matrix, the poses and every buffer.
     #[test]
     fn vector_and_portable_kernels_give_the_same_bits() {
-        let asset = |name: &str| format!("{}/../../assets/robots/{name}", env!("CARGO_MANIFEST_DIR"));
-        let mut models = vec![tree()];
-        for name in ["wam7.urdf", "panda.urdf", "ur5.urdf"] {
-            models.push(Model::from_urdf_file(asset(name)).unwrap());
+        #[cfg(target_arch = "x86_64")]
+        let Some(avx) = pulp::x86::V3::try_new() else {
+            eprintln!("no AVX2+FMA on this machine: only the portable kernel runs");
+            return;
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            eprintln!("not x86-64: only the portable kernel runs");
+            return;
         }
-        for model in &models {
-            let n = model.nv();
+        #[cfg(target_arch = "x86_64")]
+        for model in &models() {
             let (mut a, mut b) = (Data::new(model), Data::new(model));
-            for s in 0..20 {
-                let q: Vec<f64> = (0..n).map(|i| (1.7 * (s * n + i) as f64).sin() * 3.0).collect();
-                crba(model, &mut a, &q).unwrap();
-                crba_kernel(four::Portable, model, &mut b, &q);
-                assert_eq!(a.mass.as_slice(), b.mass.as_slice(), "{} at {q:?}", model.name());
-                for i in 0..n {
-                    assert_eq!(a.body_pose(i), b.body_pose(i), "{} body {i}", model.name());
+            for q in positions(model.nv()) {
+                struct Vector<'a>(four::Avx, &'a Model, &'a mut Data, &'a [f64]);
+                impl pulp::NullaryFnOnce for Vector<'_> {
+                    type Output = ();
+                    #[inline(always)]
+                    fn call(self) {
+                        crba_kernel(self.0, self.1, self.2, self.3);
+                    }
                 }
+                avx.vectorize(Vector(four::Avx(avx), model, &mut a, &q));
+                crba_kernel(four::Portable, model, &mut b, &q);
+                assert_eq!(workspace_bits(&a), workspace_bits(&b), "{} at {q:?}", model.name());
+            }
+        }
+    }
+
+    /// Both kernels share the joint rotations and the inertia transform, so
+    /// the bit test above cannot see a wrong sign in them: the columns of
+    /// `M` must be the inverse dynamics of unit accelerations,
+    /// `M e_j = RNEA(q, 0, e_j) - RNEA(q, 0, 0)`, on every model.
+    #[test]
+    fn columns_are_the_inverse_dynamics_of_unit_accelerations() {
+        for model in &models() {
+            let n = model.nv();
+            let mut data = Data::new(model);
+            for q in positions(n).into_iter().filter(|q| q.iter().all(|x| x.abs() < 1e4)) {
+                let m = crba(model, &mut data, &q).unwrap().clone();
+                let zero = vec![0.0; n];
+                let bias = crate::rnea(model, &mut data, &q, &zero, &zero).unwrap().to_vec();
+                for j in 0..n {
+                    let mut e = zero.clone();
+                    e[j] = 1.0;
+                    let tau = crate::rnea(model, &mut data, &q, &zero, &e).unwrap();
+                    for i in 0..n {
+                        let (got, want) = (m[(i, j)], tau[i] - bias[i]);
+                        assert!(
+                            (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                            "{} M[{i},{j}] {got} {want}",
+                            model.name()
+                        );
+                    }
+                }
+                assert_eq!(m, m.transpose(), "{}", model.name());
             }
         }
     }
