@@ -48,6 +48,10 @@ pub struct Data {
     pub(crate) crba_pose: Vec<[[f64; 4]; 4]>,
     pub(crate) crba_screw: Vec<[[f64; 4]; 2]>,
     pub(crate) crba_composite: Vec<[[f64; 4]; 4]>,
+    /// `sin` and `cos` of each revolute joint's signed angle `sign q_i`
+    /// (the kinematics' first step, four joints per vector call).
+    pub(crate) sin_q: Vec<f64>,
+    pub(crate) cos_q: Vec<f64>,
     pub(crate) mass: DMatrix<f64>,
     // Subtree masses and first moments in base coordinates (gravity).
     pub(crate) sub_mass: Vec<f64>,
@@ -105,6 +109,8 @@ impl Data {
             crba_pose: vec![[[0.0; 4]; 4]; n],
             crba_screw: vec![[[0.0; 4]; 2]; n],
             crba_composite: vec![[[0.0; 4]; 4]; n],
+            sin_q: vec![0.0; n],
+            cos_q: vec![1.0; n],
             mass: DMatrix::zeros(n, n),
             sub_mass: vec![0.0; n],
             sub_moment: vec![Vec3::zeros(); n],

@@ -220,10 +220,28 @@ impl Joint {
     /// The pose of the child frame in the parent body's frame at position `q`.
     #[inline]
     pub fn transform(&self, q: f64) -> Se3 {
+        let (s, c) = match (self.kind, self.alignment) {
+            (JointKind::Revolute, Alignment::X | Alignment::Y | Alignment::Z) => (q * self.sign).sin_cos(),
+            _ => (0.0, 1.0),
+        };
+        self.transform_with(q, s, c)
+    }
+
+    /// The sign `sigma` of a joint about a coordinate axis (`axis = sigma
+    /// e_k`; 1 otherwise): a revolute joint turns by `sigma q` about `e_k`.
+    #[inline]
+    pub(crate) fn angle_sign(&self) -> f64 {
+        self.sign
+    }
+
+    /// [`Joint::transform`] given `(s, c) = (sin, cos)(sigma q)` for a
+    /// revolute joint about a coordinate axis (ignored otherwise: a general
+    /// axis computes its own, a prismatic joint needs none).
+    #[inline]
+    pub(crate) fn transform_with(&self, q: f64, s: f64, c: f64) -> Se3 {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute => {
-                let (s, c) = (q * self.sign).sin_cos();
                 let r = &p.rot;
                 let rot = match self.alignment {
                     // R_p * R_axis(q), touching only the two affected columns.

@@ -36,8 +36,9 @@ pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resu
     check_len("q", q, n)?;
     // Forward: poses in the base frame and each body's own mass and first
     // moment in base coordinates.
+    super::joint_sines(model, data, q);
     for i in 0..n {
-        let x = model.joint(i).transform(q[i]);
+        let x = model.joint(i).transform_with(q[i], data.sin_q[i], data.cos_q[i]);
         data.x_parent[i] = x;
         let xw = match model.parent(i) {
             Some(p) => data.x_world[p] * x,

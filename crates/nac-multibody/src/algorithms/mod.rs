@@ -15,6 +15,7 @@ pub(crate) mod regressor;
 pub(crate) mod rnea;
 pub(crate) mod slotine_li;
 
+use crate::batch::{Lane, sin_cos};
 use crate::{Data, Model};
 use nac_spatial::Motion;
 
@@ -25,11 +26,42 @@ pub(crate) fn base_acceleration(model: &Model) -> Motion {
     Motion::new(nac_spatial::Vec3::zeros(), -model.gravity())
 }
 
+/// Fills `data.sin_q` and `data.cos_q` with `(sin, cos)(sigma_i q_i)` for
+/// every joint (`sigma_i` its axis's sign), four joints per call of the
+/// vector [`crate::batch::sin_cos`] under the AVX2+FMA dispatch (within one
+/// unit in the last place of libm's, and the same sines the batched
+/// kernels and CRBA use).
+#[inline]
+pub(crate) fn joint_sines(model: &Model, data: &mut Data, q: &[f64]) {
+    struct Sines<'a>(&'a Model, &'a mut Data, &'a [f64]);
+    impl pulp::WithSimd for Sines<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) {
+            let Sines(model, data, q) = self;
+            let n = model.nv();
+            for start in (0..n).step_by(4) {
+                let angles = Lane::<4>(std::array::from_fn(|l| {
+                    let i = (start + l).min(n - 1);
+                    q[i] * model.joint(i).angle_sign()
+                }));
+                let (s, c) = sin_cos(angles);
+                for l in 0..4.min(n - start) {
+                    data.sin_q[start + l] = s.0[l];
+                    data.cos_q[start + l] = c.0[l];
+                }
+            }
+        }
+    }
+    nac_spd::update::dispatch_four_wide(Sines(model, data, q));
+}
+
 /// Fills `x_parent` and `x_world` from `q` (lengths already checked).
 #[inline]
 pub(crate) fn update_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    joint_sines(model, data, q);
     for i in 0..model.nv() {
-        let x = model.joint(i).transform(q[i]);
+        let x = model.joint(i).transform_with(q[i], data.sin_q[i], data.cos_q[i]);
         data.x_parent[i] = x;
         data.x_world[i] = match model.parent(i) {
             Some(p) => data.x_world[p] * x,
