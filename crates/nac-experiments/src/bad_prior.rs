@@ -489,7 +489,7 @@ impl BadPriorExperiment {
         self.validate()?;
         let width = batch.unwrap_or_else(crate::default_batch);
         if !crate::BATCH_WIDTHS.contains(&width) {
-            return Err(self.invalid(format!("batch width {width}: must be one of {:?}", crate::BATCH_WIDTHS)));
+            return Err(self.invalid(crate::runner::unsupported_width_message(width)));
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -505,9 +505,10 @@ impl BadPriorExperiment {
                     8 => self.run_batch::<8>(robot, chunk),
                     // Listed in `BATCH_WIDTHS` but not compiled here: an
                     // error, never a silent fall-back.
-                    other => {
-                        chunk.iter().map(|_| Err(self.invalid(format!("batch width {other}: not compiled")))).collect()
-                    }
+                    other => chunk
+                        .iter()
+                        .map(|_| Err(self.invalid(crate::runner::unsupported_width_message(other))))
+                        .collect(),
                 })
                 .collect()
         });

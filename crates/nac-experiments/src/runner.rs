@@ -108,12 +108,14 @@ fn run_trials(
     }
 }
 
+/// Why a batch width is refused: the sweep is not compiled for it.
+pub(crate) fn unsupported_width_message(width: usize) -> String {
+    format!("batch width {width}: must be one of {BATCH_WIDTHS:?}")
+}
+
 /// The error for a batch width the sweep is not compiled for.
-pub(crate) fn unsupported_width(exp: &Experiment, width: usize) -> ExperimentError {
-    ExperimentError::Invalid {
-        experiment: exp.name.clone(),
-        message: format!("batch width {width}: must be one of {BATCH_WIDTHS:?}"),
-    }
+fn unsupported_width(exp: &Experiment, width: usize) -> ExperimentError {
+    ExperimentError::Invalid { experiment: exp.name.clone(), message: unsupported_width_message(width) }
 }
 
 /// What a run did.
