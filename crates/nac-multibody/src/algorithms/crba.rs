@@ -1,6 +1,5 @@
 //! The composite-rigid-body algorithm for the mass matrix (RBDA table 6.2).
 
-use crate::batch::{Lane, sin_cos};
 use crate::error::{DynamicsError, check_len};
 use crate::{Data, JointKind, Model};
 use nac_spatial::{Mat3, Se3, Vec3};
@@ -253,16 +252,9 @@ fn crba_kernel<F: Four>(f: F, model: &Model, data: &mut Data, q: &[f64]) {
     let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0; 4]];
     let unit = [f.load(identity[0]), f.load(identity[1]), f.load(identity[2])];
     // Outward: poses, joint screws and body inertias in base coordinates.
-    let (mut sines, mut cosines) = (Lane::<4>::splat(0.0), Lane::<4>::splat(0.0));
+    super::joint_sines_in(model, data, q);
     for i in 0..n {
         let joint = model.joint(i);
-        if i % 4 == 0 {
-            let angles = Lane::<4>(std::array::from_fn(|l| {
-                let j = (i + l).min(n - 1);
-                q[j] * model.joint(j).alignment().1
-            }));
-            (sines, cosines) = sin_cos(angles);
-        }
         let parent = match model.parent(i) {
             Some(p) => data.crba_pose[p],
             None => identity,
@@ -286,7 +278,7 @@ fn crba_kernel<F: Four>(f: F, model: &Model, data: &mut Data, q: &[f64]) {
             Some((k, sign)) => {
                 // R_0 R_k(sigma q): with (a, b) the axes after k in cyclic
                 // order, e_a goes to c e_a + s e_b and e_b to c e_b - s e_a.
-                let sc = (f.splat(sines.0[i % 4]), f.splat(cosines.0[i % 4]));
+                let sc = (f.splat(data.sin_q[i]), f.splat(data.cos_q[i]));
                 let r = match k {
                     0 => {
                         let (y, z) = turn(f, b[1], b[2], sc);

@@ -30,7 +30,7 @@ pub(crate) fn base_acceleration(model: &Model) -> Motion {
 /// every joint (`sigma_i` its axis's sign), four joints per call of the
 /// vector [`crate::batch::sin_cos`] under the AVX2+FMA dispatch (within one
 /// unit in the last place of libm's, and the same sines the batched
-/// kernels and CRBA use).
+/// kernels use).
 #[inline]
 pub(crate) fn joint_sines(model: &Model, data: &mut Data, q: &[f64]) {
     struct Sines<'a>(&'a Model, &'a mut Data, &'a [f64]);
@@ -38,22 +38,28 @@ pub(crate) fn joint_sines(model: &Model, data: &mut Data, q: &[f64]) {
         type Output = ();
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _simd: S) {
-            let Sines(model, data, q) = self;
-            let n = model.nv();
-            for start in (0..n).step_by(4) {
-                let angles = Lane::<4>(std::array::from_fn(|l| {
-                    let i = (start + l).min(n - 1);
-                    q[i] * model.joint(i).angle_sign()
-                }));
-                let (s, c) = sin_cos(angles);
-                for l in 0..4.min(n - start) {
-                    data.sin_q[start + l] = s.0[l];
-                    data.cos_q[start + l] = c.0[l];
-                }
-            }
+            joint_sines_in(self.0, self.1, self.2);
         }
     }
     nac_spd::update::dispatch_four_wide(Sines(model, data, q));
+}
+
+/// [`joint_sines`] for code already running under the dispatch (CRBA's
+/// kernel), without a dispatch of its own.
+#[inline(always)]
+pub(crate) fn joint_sines_in(model: &Model, data: &mut Data, q: &[f64]) {
+    let n = model.nv();
+    for start in (0..n).step_by(4) {
+        let angles = Lane::<4>(std::array::from_fn(|l| {
+            let i = (start + l).min(n - 1);
+            q[i] * model.joint(i).angle_sign()
+        }));
+        let (s, c) = sin_cos(angles);
+        for l in 0..4.min(n - start) {
+            data.sin_q[start + l] = s.0[l];
+            data.cos_q[start + l] = c.0[l];
+        }
+    }
 }
 
 /// Fills `x_parent` and `x_world` from `q` (lengths already checked).
