@@ -227,13 +227,6 @@ impl Joint {
         self.transform_with(q, s, c)
     }
 
-    /// The sign `sigma` of a joint about a coordinate axis (`axis = sigma
-    /// e_k`; 1 otherwise): a revolute joint turns by `sigma q` about `e_k`.
-    #[inline]
-    pub(crate) fn angle_sign(&self) -> f64 {
-        self.sign
-    }
-
     /// [`Joint::transform`] given `(s, c) = (sin, cos)(sigma q)` for a
     /// revolute joint about a coordinate axis (ignored otherwise: a general
     /// axis computes its own, a prismatic joint needs none).

@@ -52,7 +52,7 @@ pub(crate) fn joint_sines_in(model: &Model, data: &mut Data, q: &[f64]) {
     for start in (0..n).step_by(4) {
         let angles = Lane::<4>(std::array::from_fn(|l| {
             let i = (start + l).min(n - 1);
-            q[i] * model.joint(i).angle_sign()
+            q[i] * model.joint(i).alignment().1
         }));
         let (s, c) = sin_cos(angles);
         for l in 0..4.min(n - start) {
