@@ -38,7 +38,11 @@ impl LaneMask {
 /// allocates nothing.
 #[derive(Clone, Debug)]
 pub struct BatchData<const K: usize> {
+    /// The pose of each body in its parent, for joints without a split
+    /// transform ([`super::axial`]).
     x_parent: Vec<BSe3<K>>,
+    /// `(sin theta, cos theta)` of each joint with a split transform.
+    sc: Vec<(Lane<K>, Lane<K>)>,
     v: Vec<BMotion<K>>,
     c: Vec<BMotion<K>>,
     a: Vec<BMotion<K>>,
@@ -62,6 +66,7 @@ impl<const K: usize> BatchData<K> {
         let n = model.nv();
         Self {
             x_parent: vec![BSe3::default(); n],
+            sc: vec![(Lane::splat(0.0), Lane::splat(1.0)); n],
             v: vec![BMotion::default(); n],
             c: vec![BMotion::default(); n],
             a: vec![BMotion::default(); n],
@@ -74,6 +79,14 @@ impl<const K: usize> BatchData<K> {
             grown: vec![false; n],
             failure: [None; K],
         }
+    }
+
+    /// Whether every buffer has one entry per joint of an `n`-joint model.
+    #[inline(always)]
+    fn holds(&self, n: usize) -> bool {
+        let lens = [self.x_parent.len(), self.sc.len(), self.v.len(), self.c.len(), self.a.len(), self.ia.len()];
+        let more = [self.pa.len(), self.u.len(), self.d.len(), self.uu.len(), self.qdd.len(), self.grown.len()];
+        lens.iter().chain(&more).all(|&len| len == n)
     }
 
     /// The accelerations of the last [`aba_batch`] call, one lane vector per
@@ -125,7 +138,7 @@ pub fn aba_batch<'d, const K: usize>(
             return Err(DynamicsError::Dimension { what, expected: n, got: x.len() });
         }
     }
-    if data.qdd.len() != n {
+    if !data.holds(n) {
         return Err(DynamicsError::Dimension { what: "batch workspace", expected: n, got: data.qdd.len() });
     }
     let failed = super::dispatch::<K, _>(AbaOp { model, data: &mut *data, q, qd, tau });
@@ -149,37 +162,36 @@ impl<const K: usize> pulp::WithSimd for AbaOp<'_, K> {
     }
 }
 
-/// The placement of every body in its parent, `Joint::transform(q)` lane by
-/// lane, with the sines and cosines as vectors ([`sin_cos`]).
+/// Body `i`'s placement in its parent at joint position `q`,
+/// `Joint::transform(q)` lane by lane, with the sines and cosines as vectors
+/// ([`sin_cos`]).
 #[inline(always)]
-pub(super) fn update_placements<const K: usize>(model: &BatchModel<K>, x_parent: &mut [BSe3<K>], q: &[Lane<K>]) {
-    for i in 0..model.nv() {
-        let joint = model.structure.joint(i);
-        let r = &model.placement_rot[i];
-        let trans = model.placement_trans[i];
-        x_parent[i] = match joint.kind {
-            JointKind::Revolute => {
-                let (aligned, sign) = joint.alignment();
-                let (s, c) = sin_cos(q[i] * Lane::splat(sign));
-                let rot = match aligned {
-                    Some(2) => {
-                        let (c0, c1) = (r.column(0), r.column(1));
-                        M3::from_columns([c1.scale_add(s, &c0.scale(c)), (-c0).scale_add(s, &c1.scale(c)), r.column(2)])
-                    }
-                    Some(0) => {
-                        let (c1, c2) = (r.column(1), r.column(2));
-                        M3::from_columns([r.column(0), c2.scale_add(s, &c1.scale(c)), (-c1).scale_add(s, &c2.scale(c))])
-                    }
-                    Some(_) => {
-                        let (c0, c2) = (r.column(0), r.column(2));
-                        M3::from_columns([(-c2).scale_add(s, &c0.scale(c)), r.column(1), c0.scale_add(s, &c2.scale(c))])
-                    }
-                    None => r.mul_mat(&rot_axis_angle(&V3::splat(joint.axis()), s, c)),
-                };
-                BSe3 { rot, trans }
-            }
-            JointKind::Prismatic => BSe3 { rot: *r, trans: trans + model.prismatic_dir[i].scale(q[i]) },
-        };
+fn placement<const K: usize>(model: &BatchModel<K>, i: usize, q: Lane<K>) -> BSe3<K> {
+    let joint = model.structure.joint(i);
+    let r = &model.placement_rot[i];
+    let trans = model.placement_trans[i];
+    match joint.kind {
+        JointKind::Revolute => {
+            let (aligned, sign) = joint.alignment();
+            let (s, c) = sin_cos(q * Lane::splat(sign));
+            let rot = match aligned {
+                Some(2) => {
+                    let (c0, c1) = (r.column(0), r.column(1));
+                    M3::from_columns([c1.scale_add(s, &c0.scale(c)), (-c0).scale_add(s, &c1.scale(c)), r.column(2)])
+                }
+                Some(0) => {
+                    let (c1, c2) = (r.column(1), r.column(2));
+                    M3::from_columns([r.column(0), c2.scale_add(s, &c1.scale(c)), (-c1).scale_add(s, &c2.scale(c))])
+                }
+                Some(_) => {
+                    let (c0, c2) = (r.column(0), r.column(2));
+                    M3::from_columns([(-c2).scale_add(s, &c0.scale(c)), r.column(1), c0.scale_add(s, &c2.scale(c))])
+                }
+                None => r.mul_mat(&rot_axis_angle(&V3::splat(joint.axis()), s, c)),
+            };
+            BSe3 { rot, trans }
+        }
+        JointKind::Prismatic => BSe3 { rot: *r, trans: trans + model.prismatic_dir[i].scale(q) },
     }
 }
 
@@ -208,6 +220,12 @@ fn singular(d: f64) -> bool {
 /// `[A; B^T]`, `D = A_kk + Ia`, `S^T p^A = sign p^A_k`, and `S qd` touches one
 /// component. Each body's articulated inertia starts as its rigid inertia,
 /// read from the model until a child adds to it (no copy per call).
+///
+/// A serial chain (body `i`'s parent is `i - 1`, as in the bundled WAM and
+/// UR5) takes [`chain_passes`], which hands each joint's result to the next
+/// in registers instead of through the workspace; both drivers call the
+/// same per-joint steps in the same order, so they give the same bits
+/// (tested).
 #[inline(always)]
 fn aba_kernel<const K: usize>(
     model: &BatchModel<K>,
@@ -216,89 +234,280 @@ fn aba_kernel<const K: usize>(
     qd: &[Lane<K>],
     tau: &[Lane<K>],
 ) -> LaneMask {
+    update_poses(model, &mut data.x_parent, &mut data.sc, q);
+    data.failure = [None; K];
+    if model.chain { chain_passes(model, data, qd, tau) } else { tree_passes(model, data, qd, tau) }
+}
+
+/// The passes for any tree, through the workspace.
+#[inline(always)]
+fn tree_passes<const K: usize>(
+    model: &BatchModel<K>,
+    data: &mut BatchData<K>,
+    qd: &[Lane<K>],
+    tau: &[Lane<K>],
+) -> LaneMask {
     let n = model.nv();
-    update_placements(model, &mut data.x_parent, q);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
         let v = match model.structure.parent(i) {
-            Some(p) => data.x_parent[i].inv_act_motion(&data.v[p]),
+            Some(p) => motion_in_child(model, &data.x_parent, &data.sc, i, &data.v[p]),
             None => BMotion::default(),
         };
-        let (v, c) = match model.revolute_axis[i] {
-            Some((k, sign)) => {
-                let w = qd[i] * Lane::splat(sign);
-                let v = BMotion { ang: v.ang.add_to(k, w), lin: v.lin };
-                // v x (w e_k) for both halves: e_k picks the cross product's terms.
-                let c = BMotion { ang: cross_axis(&v.ang, k, w), lin: cross_axis(&v.lin, k, w) };
-                (v, c)
-            }
-            None => {
-                let vj = model.subspaces[i].scale(qd[i]);
-                let v = v.add(&vj);
-                (v, v.cross(&vj))
-            }
-        };
+        let (v, c, pa) = velocity_step(model, i, v, qd[i]);
         data.v[i] = v;
         data.c[i] = c;
-        data.pa[i] = v.cross_force(&model.inertias[i].apply(&v));
+        data.pa[i] = pa;
         data.grown[i] = false;
     }
     // Pass 2: articulated inertias and bias forces, inwards.
-    data.failure = [None; K];
     let mut failed = LaneMask::NONE;
     for i in (0..n).rev() {
         let ia = if data.grown[i] { &data.ia[i] } else { &model.rigid_ia[i] };
-        let (u, d, uu) = match model.revolute_axis[i] {
-            Some((k, sign)) => {
-                let sign = Lane::splat(sign);
-                let u = BForce { ang: ia.a.column(k).scale(sign), lin: ia.b.row(k).scale(sign) };
-                (u, ia.a.diagonal(k) + model.armature[i], tau[i] - sign * data.pa[i].ang.get(k))
-            }
-            None => {
-                let s = &model.subspaces[i];
-                let u = ia.apply(s);
-                (u, s.dot(&u) + model.armature[i], tau[i] - s.dot(&data.pa[i]))
-            }
-        };
-        if d.0.iter().any(|&dl| singular(dl)) {
-            for l in 0..K {
-                let dl = d.0[l];
-                if singular(dl) && data.failure[l].is_none() {
-                    data.failure[l] = Some((i, dl));
-                    failed = failed.with(l);
-                }
-            }
+        let pa = &data.pa[i];
+        let (u, d, uu) = joint_inertia(model, i, ia, pa, tau[i]);
+        failed = note_failures(&mut data.failure, failed, i, d);
+        if let Some(p) = model.structure.parent(i) {
+            let (moved, pm) = to_parent(model, i, ia, pa, &data.c[i], &u, d, uu, &data.x_parent, &data.sc);
+            let base = if data.grown[p] { &data.ia[p] } else { &model.rigid_ia[p] };
+            data.ia[p] = base.add(&moved);
+            data.grown[p] = true;
+            data.pa[p] = data.pa[p].add(&pm);
         }
         data.u[i] = u;
         data.d[i] = d;
         data.uu[i] = uu;
-        if let Some(p) = model.structure.parent(i) {
-            let ia = ia.sub_outer(&u, d);
-            let pa = data.pa[i].add(&ia.apply(&data.c[i])).add(&u.scale(uu / d));
-            let x = &data.x_parent[i];
-            let moved = ia.transformed(x);
-            let base = if data.grown[p] { &data.ia[p] } else { &model.rigid_ia[p] };
-            data.ia[p] = base.add(&moved);
-            data.grown[p] = true;
-            data.pa[p] = data.pa[p].add(&x.act_force(&pa));
-        }
     }
     // Pass 3: accelerations, outwards.
     let a0 = base_acceleration::<K>(model.structure.gravity());
     for i in 0..n {
         let ap = match model.structure.parent(i) {
-            Some(p) => data.x_parent[i].inv_act_motion(&data.a[p]),
-            None => data.x_parent[i].inv_act_motion(&a0),
+            Some(p) => &data.a[p],
+            None => &a0,
         };
-        let a = ap.add(&data.c[i]);
-        let qdd = (data.uu[i] - a.dot(&data.u[i])) / data.d[i];
+        let ap = motion_in_child(model, &data.x_parent, &data.sc, i, ap);
+        let (qdd, a) = acceleration_step(model, i, ap, &data.c[i], &data.u[i], data.uu[i], data.d[i]);
         data.qdd[i] = qdd;
-        data.a[i] = match model.revolute_axis[i] {
-            Some((k, sign)) => BMotion { ang: a.ang.add_to(k, qdd * Lane::splat(sign)), lin: a.lin },
-            None => a.add(&model.subspaces[i].scale(qdd)),
-        };
+        data.a[i] = a;
     }
     failed
+}
+
+/// The passes for a serial chain: each joint's velocity, articulated
+/// inertia and acceleration go to the next joint in local variables.
+#[inline(always)]
+fn chain_passes<const K: usize>(
+    model: &BatchModel<K>,
+    data: &mut BatchData<K>,
+    qd: &[Lane<K>],
+    tau: &[Lane<K>],
+) -> LaneMask {
+    let n = model.nv();
+    let (c, pa) = (&mut data.c[..n], &mut data.pa[..n]);
+    let mut v = BMotion::default();
+    for i in 0..n {
+        if i > 0 {
+            v = motion_in_child(model, &data.x_parent, &data.sc, i, &v);
+        }
+        let (vi, ci, pai) = velocity_step(model, i, v, qd[i]);
+        v = vi;
+        c[i] = ci;
+        pa[i] = pai;
+    }
+    let mut failed = LaneMask::NONE;
+    // The last body has no child: its articulated inertia is its rigid one.
+    let (mut ia, mut pai) = (model.rigid_ia[n - 1], pa[n - 1]);
+    for i in (0..n).rev() {
+        let (u, d, uu) = joint_inertia(model, i, &ia, &pai, tau[i]);
+        failed = note_failures(&mut data.failure, failed, i, d);
+        if i > 0 {
+            let (moved, pm) = to_parent(model, i, &ia, &pai, &c[i], &u, d, uu, &data.x_parent, &data.sc);
+            ia = model.rigid_ia[i - 1].add(&moved);
+            pai = pa[i - 1].add(&pm);
+        }
+        data.u[i] = u;
+        data.d[i] = d;
+        data.uu[i] = uu;
+    }
+    let mut a = base_acceleration::<K>(model.structure.gravity());
+    for i in 0..n {
+        let ap = motion_in_child(model, &data.x_parent, &data.sc, i, &a);
+        let (qdd, ai) = acceleration_step(model, i, ap, &c[i], &data.u[i], data.uu[i], data.d[i]);
+        data.qdd[i] = qdd;
+        a = ai;
+    }
+    failed
+}
+
+/// Body `i`'s velocity `v = X v_parent + S qd` (given `X v_parent`), its
+/// velocity-product acceleration `c = v x S qd` and bias force
+/// `p = v x* I v`.
+#[inline(always)]
+fn velocity_step<const K: usize>(
+    model: &BatchModel<K>,
+    i: usize,
+    v: BMotion<K>,
+    qd: Lane<K>,
+) -> (BMotion<K>, BMotion<K>, BForce<K>) {
+    let (v, c) = match model.revolute_axis[i] {
+        Some((k, sign)) => {
+            let w = qd * Lane::splat(sign);
+            let v = BMotion { ang: v.ang.add_to(k, w), lin: v.lin };
+            // v x (w e_k) for both halves: e_k picks the cross product's terms.
+            let c = BMotion { ang: cross_axis(&v.ang, k, w), lin: cross_axis(&v.lin, k, w) };
+            (v, c)
+        }
+        None => {
+            let vj = model.subspaces[i].scale(qd);
+            let v = v.add(&vj);
+            (v, v.cross(&vj))
+        }
+    };
+    let pa = v.cross_force(&model.inertias[i].apply(&v));
+    (v, c, pa)
+}
+
+/// Joint `i`'s `U = I^A S`, `D = S^T U + Ia` and `u = tau - S^T p^A`.
+#[inline(always)]
+fn joint_inertia<const K: usize>(
+    model: &BatchModel<K>,
+    i: usize,
+    ia: &BArticulated<K>,
+    pa: &BForce<K>,
+    tau: Lane<K>,
+) -> (BForce<K>, Lane<K>, Lane<K>) {
+    match model.revolute_axis[i] {
+        Some((k, sign)) => {
+            let sign = Lane::splat(sign);
+            let u = BForce { ang: ia.a.column(k).scale(sign), lin: ia.b.row(k).scale(sign) };
+            (u, ia.a.diagonal(k) + model.armature[i], tau - sign * pa.ang.get(k))
+        }
+        None => {
+            let s = &model.subspaces[i];
+            let u = ia.apply(s);
+            (u, s.dot(&u) + model.armature[i], tau - s.dot(pa))
+        }
+    }
+}
+
+/// What body `i` adds to its parent, in the parent's coordinates:
+/// `X^* (I^A - U U^T / D) X^-1` and `X^* (p^A + I^a c + U u / D)`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn to_parent<const K: usize>(
+    model: &BatchModel<K>,
+    i: usize,
+    ia: &BArticulated<K>,
+    pa: &BForce<K>,
+    c: &BMotion<K>,
+    u: &BForce<K>,
+    d: Lane<K>,
+    uu: Lane<K>,
+    x_parent: &[BSe3<K>],
+    sc: &[(Lane<K>, Lane<K>)],
+) -> (BArticulated<K>, BForce<K>) {
+    let ia = ia.sub_outer(u, d);
+    let pa = pa.add(&ia.apply(c)).add(&u.scale(uu / d));
+    match &model.axial[i] {
+        Some(ax) => (ax.transform_articulated(&sc[i], &ia), ax.act_force(&sc[i], &pa)),
+        None => {
+            let x = &x_parent[i];
+            (ia.transformed(x), x.act_force(&pa))
+        }
+    }
+}
+
+/// Records the lanes whose joint inertia `d` at joint `i` is not positive
+/// (the first such joint per lane, in the inward pass's order).
+#[inline(always)]
+fn note_failures<const K: usize>(
+    failure: &mut [Option<(usize, f64)>; K],
+    mut failed: LaneMask,
+    i: usize,
+    d: Lane<K>,
+) -> LaneMask {
+    if d.0.iter().any(|&dl| singular(dl)) {
+        for l in 0..K {
+            let dl = d.0[l];
+            if singular(dl) && failure[l].is_none() {
+                failure[l] = Some((i, dl));
+                failed = failed.with(l);
+            }
+        }
+    }
+    failed
+}
+
+/// Joint `i`'s acceleration `qdd = (u - U^T a') / D` for `a' = X a_parent + c`
+/// (given `X a_parent`), and body `i`'s `a = a' + S qdd`.
+#[inline(always)]
+fn acceleration_step<const K: usize>(
+    model: &BatchModel<K>,
+    i: usize,
+    ap: BMotion<K>,
+    c: &BMotion<K>,
+    u: &BForce<K>,
+    uu: Lane<K>,
+    d: Lane<K>,
+) -> (Lane<K>, BMotion<K>) {
+    let a = ap.add(c);
+    let qdd = (uu - a.dot(u)) / d;
+    let a = match model.revolute_axis[i] {
+        Some((k, sign)) => BMotion { ang: a.ang.add_to(k, qdd * Lane::splat(sign)), lin: a.lin },
+        None => a.add(&model.subspaces[i].scale(qdd)),
+    };
+    (qdd, a)
+}
+
+/// Force `f` on body `i` in its parent's coordinates (`Se3::act_force` of
+/// its pose), by the split transform where the joint has one.
+#[inline(always)]
+pub(super) fn force_in_parent<const K: usize>(
+    model: &BatchModel<K>,
+    x_parent: &[BSe3<K>],
+    sc: &[(Lane<K>, Lane<K>)],
+    i: usize,
+    f: &BForce<K>,
+) -> BForce<K> {
+    match &model.axial[i] {
+        Some(ax) => ax.act_force(&sc[i], f),
+        None => x_parent[i].act_force(f),
+    }
+}
+
+/// The placement of every body without a split transform in its parent
+/// ([`placement`]), and
+/// `(sin theta, cos theta)`, `theta = sign q`, for those with one.
+#[inline(always)]
+pub(super) fn update_poses<const K: usize>(
+    model: &BatchModel<K>,
+    x_parent: &mut [BSe3<K>],
+    sc: &mut [(Lane<K>, Lane<K>)],
+    q: &[Lane<K>],
+) {
+    for i in 0..model.nv() {
+        match &model.axial[i] {
+            Some(ax) => sc[i] = sin_cos(q[i] * Lane::splat(ax.sign)),
+            None => x_parent[i] = placement(model, i, q[i]),
+        }
+    }
+}
+
+/// Motion `m` of body `i`'s parent in body `i`'s coordinates
+/// (`Se3::inv_act_motion` of its pose), by the split transform where
+/// the joint has one.
+#[inline(always)]
+pub(super) fn motion_in_child<const K: usize>(
+    model: &BatchModel<K>,
+    x_parent: &[BSe3<K>],
+    sc: &[(Lane<K>, Lane<K>)],
+    i: usize,
+    m: &BMotion<K>,
+) -> BMotion<K> {
+    match &model.axial[i] {
+        Some(ax) => ax.inv_act_motion(&sc[i], m),
+        None => x_parent[i].inv_act_motion(m),
+    }
 }
 
 /// `v x (w e_k)`: `(v_y w, -v_x w, 0)` for `k = 2`, and so on.
@@ -309,5 +518,38 @@ pub(super) fn cross_axis<const K: usize>(v: &V3<K>, k: usize, w: Lane<K>) -> V3<
         0 => V3 { x: zero, y: v.z * w, z: -(v.y * w) },
         1 => V3 { x: -(v.z * w), y: zero, z: v.x * w },
         _ => V3 { x: v.y * w, y: -(v.x * w), z: zero },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Model;
+
+    #[test]
+    fn the_chain_passes_give_the_tree_passes_bits() {
+        for robot in ["wam7", "ur5"] {
+            let path = format!("{}/../../assets/robots/{robot}.urdf", env!("CARGO_MANIFEST_DIR"));
+            let model = Model::from_urdf_file(path).unwrap();
+            let chain = BatchModel::<4>::new(std::slice::from_ref(&model)).unwrap();
+            assert!(chain.chain, "{robot} is a serial chain");
+            let tree = BatchModel { chain: false, ..chain.clone() };
+            let n = model.nv();
+            let input = |k: f64| -> Vec<Lane<4>> {
+                (0..n)
+                    .map(|i| Lane(std::array::from_fn(|l| (k * (i + 1) as f64 + 0.9 * l as f64).sin() * 2.0)))
+                    .collect()
+            };
+            for round in 0..5 {
+                let r = f64::from(round);
+                let (q, qd, tau) = (input(0.37 + r), input(1.1 + r), input(2.3 + r));
+                let (mut dc, mut dt) = (BatchData::new(&chain), BatchData::new(&tree));
+                let (a, fa) = aba_batch(&chain, &mut dc, &q, &qd, &tau).unwrap();
+                let (b, fb) = aba_batch(&tree, &mut dt, &q, &qd, &tau).unwrap();
+                assert_eq!(fa, fb);
+                let bits = |x: &[Lane<4>]| x.iter().flat_map(|l| l.0.map(f64::to_bits)).collect::<Vec<_>>();
+                assert_eq!(bits(a), bits(b), "{robot}, round {round}");
+            }
+        }
     }
 }

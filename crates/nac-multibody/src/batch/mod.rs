@@ -59,6 +59,7 @@
 //! ```
 
 mod aba;
+mod axial;
 pub mod lane;
 mod model;
 mod sincos;

@@ -1,5 +1,6 @@
 //! The structure shared by the trials of a batch, and each lane's parameters.
 
+use super::axial::AxialJoint;
 use super::lane::{Lane, M3, V3};
 use super::spatial::{BArticulated, BInertia, BMotion};
 use crate::{JointKind, Model};
@@ -64,6 +65,12 @@ pub struct BatchModel<const K: usize> {
     /// and its sign (`S = sign e_axis`), so that the articulated-body
     /// algorithm reads `I^A S` off a column instead of multiplying.
     pub(crate) revolute_axis: Vec<Option<(usize, f64)>>,
+    /// For a revolute joint about a coordinate axis behind a
+    /// signed-permutation placement, the split transform of
+    /// [`super::axial`].
+    pub(crate) axial: Vec<Option<AxialJoint<K>>>,
+    /// Whether the tree is a serial chain: body `i`'s parent is `i - 1`.
+    pub(crate) chain: bool,
 }
 
 impl<const K: usize> BatchModel<K> {
@@ -103,6 +110,8 @@ impl<const K: usize> BatchModel<K> {
                     _ => None,
                 })
                 .collect(),
+            axial: first.joints().iter().map(AxialJoint::new).collect(),
+            chain: (0..n).all(|i| first.parent(i) == i.checked_sub(1)),
         };
         for l in 0..K {
             out.set_lane(l, models.get(l).unwrap_or(first))?;

@@ -20,7 +20,7 @@
 //! `f_i` from the spatial inertia instead; the two agree to rounding
 //! (tested), and a lane's numbers do not depend on `K` (tested exactly).
 
-use super::aba::{cross_axis, update_placements};
+use super::aba::{cross_axis, force_in_parent, motion_in_child, update_poses};
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
 use super::spatial::{BForce, BMotion, BSe3, base_acceleration};
@@ -34,6 +34,7 @@ pub struct SlotineLiBatch<const K: usize> {
     phi: Vec<[Lane<K>; 10]>,
     armature: Vec<Lane<K>>,
     x_parent: Vec<BSe3<K>>,
+    sc: Vec<(Lane<K>, Lane<K>)>,
     v: Vec<BMotion<K>>,
     w: Vec<BMotion<K>>,
     alpha: Vec<BMotion<K>>,
@@ -53,6 +54,7 @@ impl<const K: usize> SlotineLiBatch<K> {
             phi: vec![[Lane::splat(0.0); 10]; n],
             armature: vec![Lane::splat(0.0); n],
             x_parent: vec![BSe3::default(); n],
+            sc: vec![(Lane::splat(0.0), Lane::splat(1.0)); n],
             v: vec![BMotion::default(); n],
             w: vec![BMotion::default(); n],
             alpha: vec![BMotion::default(); n],
@@ -174,18 +176,18 @@ fn kernel<const K: usize>(
     r: &[Lane<K>],
 ) {
     let n = work.nv();
-    update_placements(model, &mut work.x_parent, q);
+    update_poses(model, &mut work.x_parent, &mut work.sc, q);
     let a0 = base_acceleration::<K>(model.structure.gravity());
     for i in 0..n {
-        let x = work.x_parent[i];
+        let (x, sc) = (&work.x_parent, &work.sc);
         let (vp, wp, ap, rp) = match model.structure.parent(i) {
             Some(p) => (
-                x.inv_act_motion(&work.v[p]),
-                x.inv_act_motion(&work.w[p]),
-                x.inv_act_motion(&work.alpha[p]),
-                x.inv_act_motion(&work.rho[p]),
+                motion_in_child(model, x, sc, i, &work.v[p]),
+                motion_in_child(model, x, sc, i, &work.w[p]),
+                motion_in_child(model, x, sc, i, &work.alpha[p]),
+                motion_in_child(model, x, sc, i, &work.rho[p]),
             ),
-            None => (BMotion::default(), BMotion::default(), x.inv_act_motion(&a0), BMotion::default()),
+            None => (BMotion::default(), BMotion::default(), motion_in_child(model, x, sc, i, &a0), BMotion::default()),
         };
         let (vi, wi, ai, ri) = match model.revolute_axis[i] {
             Some((k, sign)) => {
@@ -223,7 +225,7 @@ fn kernel<const K: usize>(
         };
         work.tau[i] = work.armature[i].mul_add(a[i], sf);
         if let Some(p) = model.structure.parent(i) {
-            let fp = work.x_parent[i].act_force(&f);
+            let fp = force_in_parent(model, &work.x_parent, &work.sc, i, &f);
             work.f[p] = work.f[p].add(&fp);
         }
     }

@@ -143,6 +143,19 @@ impl<const K: usize> BSym<K> {
         self.zx.0[l] = m[(2, 0)];
     }
 
+    /// The full matrix, rows of columns.
+    #[inline(always)]
+    pub(crate) fn full(&self) -> [[Lane<K>; 3]; 3] {
+        [[self.xx, self.xy, self.zx], [self.xy, self.yy, self.yz], [self.zx, self.yz, self.zz]]
+    }
+
+    /// The symmetric matrix of entries (0,0), (1,1), (2,2), (0,1), (1,2),
+    /// (2,0) of `m`.
+    #[inline(always)]
+    pub(crate) fn from_full(m: &[[Lane<K>; 3]; 3]) -> Self {
+        Self { xx: m[0][0], yy: m[1][1], zz: m[2][2], xy: m[0][1], yz: m[1][2], zx: m[2][0] }
+    }
+
     /// Column `c` (equal to row `c`).
     #[inline(always)]
     pub(crate) fn column(&self, c: usize) -> V3<K> {
@@ -245,16 +258,23 @@ impl<const K: usize> BArticulated<K> {
     }
 
     /// `X^* I X^-1` for the pose `x = (R, t)` of this body's frame in its
-    /// parent's: with `a = R A R^T`, `b = R B R^T`, `c = R C R^T` and `[t]`
-    /// the cross-product matrix, `A' = a + [t] b^T + b [t]^T + [t] c [t]^T`,
-    /// `B' = b + [t] c`, `C' = c`.
+    /// parent's: the blocks rotated, `a = R A R^T`, `b = R B R^T`,
+    /// `c = R C R^T`, then [`BArticulated::translated`] by `t`.
     #[inline(always)]
     pub(crate) fn transformed(&self, x: &BSe3<K>) -> Self {
         let r = &x.rot;
-        let t = &x.trans;
         let a = self.a.rotated(r);
         let c = self.c.rotated(r);
         let b = r.mul_mat(&self.b).mul_mat(&r.transpose());
+        Self { a, b, c }.translated(&x.trans)
+    }
+
+    /// `X^* I X^-1` for a pure translation by `t`: with `[t]` the
+    /// cross-product matrix, `A' = A + [t] B^T + B [t]^T + [t] C [t]^T`,
+    /// `B' = B + [t] C`, `C' = C`.
+    #[inline(always)]
+    pub(crate) fn translated(&self, t: &V3<K>) -> Self {
+        let (a, b, c) = (&self.a, &self.b, &self.c);
         // [t] c, column by column, and [t] b^T, whose column k is t x (row k of b).
         let tc = M3::from_columns([t.cross(&c.column(0)), t.cross(&c.column(1)), t.cross(&c.column(2))]);
         let tb = [t.cross(&b.row(0)), t.cross(&b.row(1)), t.cross(&b.row(2))];
@@ -268,7 +288,7 @@ impl<const K: usize> BArticulated<K> {
             yz: a.yz + (tb[2].y + tb[1].z) + r1.z,
             zx: a.zx + (tb[0].z + tb[2].x) + r2.x,
         };
-        Self { a, b: b + tc, c }
+        Self { a, b: *b + tc, c: *c }
     }
 
     /// `self + o`, block by block.

@@ -94,6 +94,42 @@ pub fn branched(seed: u64) -> Model {
     b.build(true).unwrap()
 }
 
+/// A tree of revolute joints about `+-z` behind placements turned about `x`
+/// by every multiple of `pi/2` (the batched kernels' split transform), with
+/// and without translations, branched at body 1.
+pub fn quarter_turned(seed: u64) -> Model {
+    let mut r = rng(seed);
+    let mut b = ModelBuilder::new("quarter-turned");
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let spec: [(Option<usize>, f64, f64, bool); 7] = [
+        (None, 0.0, 1.0, true),
+        (Some(0), -half_pi, 1.0, false),
+        (Some(1), half_pi, -1.0, true),
+        (Some(2), 2.0 * half_pi, 1.0, false),
+        (Some(1), -2.0 * half_pi, 1.0, true),
+        (Some(4), 0.0, -1.0, false),
+        (Some(5), 3.0 * half_pi, 1.0, true),
+    ];
+    for (k, (parent, roll, sign, moved)) in spec.into_iter().enumerate() {
+        let trans = if moved { vec3(&mut r, 0.4) } else { Vec3::zeros() };
+        let placement = Se3::new(nac_spatial::rotation_from_rpy(&Vec3::new(roll, 0.0, 0.0)), trans);
+        let phi = random_body(&mut r);
+        let axis = Vec3::z() * sign;
+        b.add_body(
+            format!("body{k}"),
+            parent,
+            format!("joint{k}"),
+            JointKind::Revolute,
+            axis,
+            placement,
+            JointLimits::NONE,
+            phi,
+        )
+        .unwrap();
+    }
+    b.build(true).unwrap()
+}
+
 /// The models most tests run on.
 pub fn test_models() -> Vec<(&'static str, Model)> {
     vec![
@@ -102,6 +138,7 @@ pub fn test_models() -> Vec<(&'static str, Model)> {
         ("planar2", Model::from_urdf_file(asset("planar2.urdf")).unwrap()),
         ("panda", Model::from_urdf_file(asset("panda.urdf")).unwrap()),
         ("ur5", Model::from_urdf_file(asset("ur5.urdf")).unwrap()),
+        ("quarter-turned", quarter_turned(11)),
     ]
 }
 
