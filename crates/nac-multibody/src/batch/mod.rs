@@ -32,8 +32,12 @@
 //! The kernel is not the scalar [`crate::aba`] lane by lane: it reads a
 //! revolute joint's column of the articulated inertia instead of
 //! multiplying by `S`, stores the blocks `A` and `C` as symmetric matrices,
-//! fuses multiply-adds, and computes sines and cosines as vectors
-//! ([`sin_cos`], within one or two units in the last place of libm's). It agrees
+//! fuses multiply-adds, computes sines and cosines as vectors
+//! ([`sin_cos`], within one or two units in the last place of libm's),
+//! splits the transform across a joint about `z` behind a quarter turn
+//! about `x` into a plane rotation and a renaming of entries (`axial`),
+//! and hands a serial chain's articulated inertias from joint to joint in
+//! local variables. It agrees
 //! with [`crate::aba`] to rounding: tested to 1e-12 relative on random
 //! states of every bundled robot and of random trees; seen below 2e-15.
 //!
