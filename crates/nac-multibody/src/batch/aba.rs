@@ -52,9 +52,6 @@ pub struct BatchData<const K: usize> {
     d: Vec<Lane<K>>,
     uu: Vec<Lane<K>>,
     qdd: Vec<Lane<K>>,
-    /// Whether body `i`'s articulated inertia has received a child's yet in
-    /// this call (until then it is the model's rigid inertia).
-    grown: Vec<bool>,
     /// Per lane, the first joint (in the inward pass's order, as the scalar
     /// ABA meets it) whose articulated inertia was not positive, and its value.
     failure: [Option<(usize, f64)>; K],
@@ -76,7 +73,6 @@ impl<const K: usize> BatchData<K> {
             d: vec![Lane::splat(0.0); n],
             uu: vec![Lane::splat(0.0); n],
             qdd: vec![Lane::splat(0.0); n],
-            grown: vec![false; n],
             failure: [None; K],
         }
     }
@@ -85,7 +81,7 @@ impl<const K: usize> BatchData<K> {
     #[inline(always)]
     fn holds(&self, n: usize) -> bool {
         let lens = [self.x_parent.len(), self.sc.len(), self.v.len(), self.c.len(), self.a.len(), self.ia.len()];
-        let more = [self.pa.len(), self.u.len(), self.d.len(), self.uu.len(), self.qdd.len(), self.grown.len()];
+        let more = [self.pa.len(), self.u.len(), self.d.len(), self.uu.len(), self.qdd.len()];
         lens.iter().chain(&more).all(|&len| len == n)
     }
 
@@ -218,14 +214,10 @@ fn singular(d: f64) -> bool {
 /// revolute joint about a coordinate axis (`S = sign e_k`) read off the
 /// articulated inertia's columns: `U = I^A S` is `sign` times column `k` of
 /// `[A; B^T]`, `D = A_kk + Ia`, `S^T p^A = sign p^A_k`, and `S qd` touches one
-/// component. Each body's articulated inertia starts as its rigid inertia,
-/// read from the model until a child adds to it (no copy per call).
-///
-/// A serial chain (body `i`'s parent is `i - 1`, as in the bundled WAM and
-/// UR5) takes [`chain_passes`], which hands each joint's result to the next
-/// in registers instead of through the workspace; both drivers call the
-/// same per-joint steps in the same order, so they give the same bits
-/// (tested).
+/// component. A leaf's articulated inertia is read from the model's rigid
+/// one, and the first child the inward pass meets (the last in index order,
+/// [`BatchModel`]'s `first_child`) starts its parent's from the parent's
+/// rigid inertia: no copy per call and no per-call flags.
 #[inline(always)]
 fn aba_kernel<const K: usize>(
     model: &BatchModel<K>,
@@ -234,20 +226,9 @@ fn aba_kernel<const K: usize>(
     qd: &[Lane<K>],
     tau: &[Lane<K>],
 ) -> LaneMask {
+    let n = model.nv();
     update_poses(model, &mut data.x_parent, &mut data.sc, q);
     data.failure = [None; K];
-    if model.chain { chain_passes(model, data, qd, tau) } else { tree_passes(model, data, qd, tau) }
-}
-
-/// The passes for any tree, through the workspace.
-#[inline(always)]
-fn tree_passes<const K: usize>(
-    model: &BatchModel<K>,
-    data: &mut BatchData<K>,
-    qd: &[Lane<K>],
-    tau: &[Lane<K>],
-) -> LaneMask {
-    let n = model.nv();
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
         let v = match model.structure.parent(i) {
@@ -258,20 +239,18 @@ fn tree_passes<const K: usize>(
         data.v[i] = v;
         data.c[i] = c;
         data.pa[i] = pa;
-        data.grown[i] = false;
     }
     // Pass 2: articulated inertias and bias forces, inwards.
     let mut failed = LaneMask::NONE;
     for i in (0..n).rev() {
-        let ia = if data.grown[i] { &data.ia[i] } else { &model.rigid_ia[i] };
+        let ia = if model.leaf[i] { &model.rigid_ia[i] } else { &data.ia[i] };
         let pa = &data.pa[i];
         let (u, d, uu) = joint_inertia(model, i, ia, pa, tau[i]);
         failed = note_failures(&mut data.failure, failed, i, d);
         if let Some(p) = model.structure.parent(i) {
             let (moved, pm) = to_parent(model, i, ia, pa, &data.c[i], &u, d, uu, &data.x_parent, &data.sc);
-            let base = if data.grown[p] { &data.ia[p] } else { &model.rigid_ia[p] };
+            let base = if model.first_child[i] { &model.rigid_ia[p] } else { &data.ia[p] };
             data.ia[p] = base.add(&moved);
-            data.grown[p] = true;
             data.pa[p] = data.pa[p].add(&pm);
         }
         data.u[i] = u;
@@ -289,52 +268,6 @@ fn tree_passes<const K: usize>(
         let (qdd, a) = acceleration_step(model, i, ap, &data.c[i], &data.u[i], data.uu[i], data.d[i]);
         data.qdd[i] = qdd;
         data.a[i] = a;
-    }
-    failed
-}
-
-/// The passes for a serial chain: each joint's velocity, articulated
-/// inertia and acceleration go to the next joint in local variables.
-#[inline(always)]
-fn chain_passes<const K: usize>(
-    model: &BatchModel<K>,
-    data: &mut BatchData<K>,
-    qd: &[Lane<K>],
-    tau: &[Lane<K>],
-) -> LaneMask {
-    let n = model.nv();
-    let (c, pa) = (&mut data.c[..n], &mut data.pa[..n]);
-    let mut v = BMotion::default();
-    for i in 0..n {
-        if i > 0 {
-            v = motion_in_child(model, &data.x_parent, &data.sc, i, &v);
-        }
-        let (vi, ci, pai) = velocity_step(model, i, v, qd[i]);
-        v = vi;
-        c[i] = ci;
-        pa[i] = pai;
-    }
-    let mut failed = LaneMask::NONE;
-    // The last body has no child: its articulated inertia is its rigid one.
-    let (mut ia, mut pai) = (model.rigid_ia[n - 1], pa[n - 1]);
-    for i in (0..n).rev() {
-        let (u, d, uu) = joint_inertia(model, i, &ia, &pai, tau[i]);
-        failed = note_failures(&mut data.failure, failed, i, d);
-        if i > 0 {
-            let (moved, pm) = to_parent(model, i, &ia, &pai, &c[i], &u, d, uu, &data.x_parent, &data.sc);
-            ia = model.rigid_ia[i - 1].add(&moved);
-            pai = pa[i - 1].add(&pm);
-        }
-        data.u[i] = u;
-        data.d[i] = d;
-        data.uu[i] = uu;
-    }
-    let mut a = base_acceleration::<K>(model.structure.gravity());
-    for i in 0..n {
-        let ap = motion_in_child(model, &data.x_parent, &data.sc, i, &a);
-        let (qdd, ai) = acceleration_step(model, i, ap, &c[i], &data.u[i], data.uu[i], data.d[i]);
-        data.qdd[i] = qdd;
-        a = ai;
     }
     failed
 }
@@ -526,30 +459,31 @@ mod tests {
     use super::*;
     use crate::Model;
 
+    fn model(robot: &str) -> BatchModel<1> {
+        let path = format!("{}/../../assets/robots/{robot}.urdf", env!("CARGO_MANIFEST_DIR"));
+        BatchModel::new(&[Model::from_urdf_file(path).unwrap()]).unwrap()
+    }
+
     #[test]
-    fn the_chain_passes_give_the_tree_passes_bits() {
-        for robot in ["wam7", "ur5"] {
-            let path = format!("{}/../../assets/robots/{robot}.urdf", env!("CARGO_MANIFEST_DIR"));
-            let model = Model::from_urdf_file(path).unwrap();
-            let chain = BatchModel::<4>::new(std::slice::from_ref(&model)).unwrap();
-            assert!(chain.chain, "{robot} is a serial chain");
-            let tree = BatchModel { chain: false, ..chain.clone() };
-            let n = model.nv();
-            let input = |k: f64| -> Vec<Lane<4>> {
-                (0..n)
-                    .map(|i| Lane(std::array::from_fn(|l| (k * (i + 1) as f64 + 0.9 * l as f64).sin() * 2.0)))
-                    .collect()
-            };
-            for round in 0..5 {
-                let r = f64::from(round);
-                let (q, qd, tau) = (input(0.37 + r), input(1.1 + r), input(2.3 + r));
-                let (mut dc, mut dt) = (BatchData::new(&chain), BatchData::new(&tree));
-                let (a, fa) = aba_batch(&chain, &mut dc, &q, &qd, &tau).unwrap();
-                let (b, fb) = aba_batch(&tree, &mut dt, &q, &qd, &tau).unwrap();
-                assert_eq!(fa, fb);
-                let bits = |x: &[Lane<4>]| x.iter().flat_map(|l| l.0.map(f64::to_bits)).collect::<Vec<_>>();
-                assert_eq!(bits(a), bits(b), "{robot}, round {round}");
-            }
+    fn leaves_and_first_children_follow_the_tree() {
+        // A chain: only the last body is a leaf, and every body but the root
+        // is its parent's only child.
+        let wam = model("wam7");
+        assert_eq!(wam.leaf, [false, false, false, false, false, false, true]);
+        assert_eq!(wam.first_child, [false, true, true, true, true, true, true]);
+        // A tree: bodies 1 and 3 hang from 0, 2 from 1. The inward pass meets
+        // 3 before 1, so 3 starts body 0's articulated inertia.
+        let mut b = crate::ModelBuilder::new("tree");
+        let phi = nac_spatial::Vec10::from_column_slice(&[1.0, 0.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0]);
+        let place = nac_spatial::Se3::from_translation(nac_spatial::Vec3::new(0.0, 0.0, 0.3));
+        for (k, parent) in [None, Some(0), Some(1), Some(0)].into_iter().enumerate() {
+            let kind = crate::JointKind::Revolute;
+            let limits = crate::JointLimits::NONE;
+            b.add_body(format!("b{k}"), parent, format!("j{k}"), kind, nac_spatial::Vec3::z(), place, limits, phi)
+                .unwrap();
         }
+        let tree = BatchModel::<1>::new(&[b.build(true).unwrap()]).unwrap();
+        assert_eq!(tree.leaf, [false, false, true, true]);
+        assert_eq!(tree.first_child, [false, false, true, true]);
     }
 }

@@ -69,8 +69,11 @@ pub struct BatchModel<const K: usize> {
     /// signed-permutation placement, the split transform of
     /// [`super::axial`].
     pub(crate) axial: Vec<Option<AxialJoint<K>>>,
-    /// Whether the tree is a serial chain: body `i`'s parent is `i - 1`.
-    pub(crate) chain: bool,
+    /// Whether body `i` has no child.
+    pub(crate) leaf: Vec<bool>,
+    /// Whether body `i` is the last child of its parent in index order, the
+    /// first the inward pass meets.
+    pub(crate) first_child: Vec<bool>,
 }
 
 impl<const K: usize> BatchModel<K> {
@@ -111,7 +114,10 @@ impl<const K: usize> BatchModel<K> {
                 })
                 .collect(),
             axial: first.joints().iter().map(AxialJoint::new).collect(),
-            chain: (0..n).all(|i| first.parent(i) == i.checked_sub(1)),
+            leaf: (0..n).map(|i| (0..n).all(|j| first.parent(j) != Some(i))).collect(),
+            first_child: (0..n)
+                .map(|i| first.parent(i).is_some_and(|p| (i + 1..n).all(|j| first.parent(j) != Some(p))))
+                .collect(),
         };
         for l in 0..K {
             out.set_lane(l, models.get(l).unwrap_or(first))?;
