@@ -36,8 +36,8 @@
 //! ([`sin_cos`], within one or two units in the last place of libm's),
 //! splits the transform across a joint about `z` behind a quarter turn
 //! about `x` into a plane rotation and a renaming of entries (`axial`),
-//! and hands a serial chain's articulated inertias from joint to joint in
-//! local variables. It agrees
+//! and reads a leaf's articulated inertia from the model instead of
+//! copying it. It agrees
 //! with [`crate::aba`] to rounding: tested to 1e-12 relative on random
 //! states of every bundled robot and of random trees; seen below 2e-15.
 //!
