@@ -38,11 +38,7 @@ impl LaneMask {
 /// allocates nothing.
 #[derive(Clone, Debug)]
 pub struct BatchData<const K: usize> {
-    /// The pose of each body in its parent, for joints without a split
-    /// transform ([`super::axial`]).
-    x_parent: Vec<BSe3<K>>,
-    /// `(sin theta, cos theta)` of each joint with a split transform.
-    sc: Vec<(Lane<K>, Lane<K>)>,
+    poses: Poses<K>,
     v: Vec<BMotion<K>>,
     c: Vec<BMotion<K>>,
     a: Vec<BMotion<K>>,
@@ -62,8 +58,7 @@ impl<const K: usize> BatchData<K> {
     pub fn new(model: &BatchModel<K>) -> Self {
         let n = model.nv();
         Self {
-            x_parent: vec![BSe3::default(); n],
-            sc: vec![(Lane::splat(0.0), Lane::splat(1.0)); n],
+            poses: Poses::new(n),
             v: vec![BMotion::default(); n],
             c: vec![BMotion::default(); n],
             a: vec![BMotion::default(); n],
@@ -80,9 +75,9 @@ impl<const K: usize> BatchData<K> {
     /// Whether every buffer has one entry per joint of an `n`-joint model.
     #[inline(always)]
     fn holds(&self, n: usize) -> bool {
-        let lens = [self.x_parent.len(), self.sc.len(), self.v.len(), self.c.len(), self.a.len(), self.ia.len()];
-        let more = [self.pa.len(), self.u.len(), self.d.len(), self.uu.len(), self.qdd.len()];
-        lens.iter().chain(&more).all(|&len| len == n)
+        let lens = [self.v.len(), self.c.len(), self.a.len(), self.ia.len(), self.u.len()];
+        let more = [self.pa.len(), self.d.len(), self.uu.len(), self.qdd.len()];
+        self.poses.holds(n) && lens.iter().chain(&more).all(|&len| len == n)
     }
 
     /// The accelerations of the last [`aba_batch`] call, one lane vector per
@@ -227,12 +222,12 @@ fn aba_kernel<const K: usize>(
     tau: &[Lane<K>],
 ) -> LaneMask {
     let n = model.nv();
-    update_poses(model, &mut data.x_parent, &mut data.sc, q);
+    data.poses.update(model, q);
     data.failure = [None; K];
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
         let v = match model.structure.parent(i) {
-            Some(p) => motion_in_child(model, &data.x_parent, &data.sc, i, &data.v[p]),
+            Some(p) => data.poses.motion_in_child(model, i, &data.v[p]),
             None => BMotion::default(),
         };
         let (v, c, pa) = velocity_step(model, i, v, qd[i]);
@@ -248,7 +243,7 @@ fn aba_kernel<const K: usize>(
         let (u, d, uu) = joint_inertia(model, i, ia, pa, tau[i]);
         failed = note_failures(&mut data.failure, failed, i, d);
         if let Some(p) = model.structure.parent(i) {
-            let (moved, pm) = to_parent(model, i, ia, pa, &data.c[i], &u, d, uu, &data.x_parent, &data.sc);
+            let (moved, pm) = to_parent(model, i, ia, pa, &data.c[i], &u, d, uu, &data.poses);
             let base = if model.first_child[i] { &model.rigid_ia[p] } else { &data.ia[p] };
             data.ia[p] = base.add(&moved);
             data.pa[p] = data.pa[p].add(&pm);
@@ -264,7 +259,7 @@ fn aba_kernel<const K: usize>(
             Some(p) => &data.a[p],
             None => &a0,
         };
-        let ap = motion_in_child(model, &data.x_parent, &data.sc, i, ap);
+        let ap = data.poses.motion_in_child(model, i, ap);
         let (qdd, a) = acceleration_step(model, i, ap, &data.c[i], &data.u[i], data.uu[i], data.d[i]);
         data.qdd[i] = qdd;
         data.a[i] = a;
@@ -336,18 +331,11 @@ fn to_parent<const K: usize>(
     u: &BForce<K>,
     d: Lane<K>,
     uu: Lane<K>,
-    x_parent: &[BSe3<K>],
-    sc: &[(Lane<K>, Lane<K>)],
+    poses: &Poses<K>,
 ) -> (BArticulated<K>, BForce<K>) {
     let ia = ia.sub_outer(u, d);
     let pa = pa.add(&ia.apply(c)).add(&u.scale(uu / d));
-    match &model.axial[i] {
-        Some(ax) => (ax.transform_articulated(&sc[i], &ia), ax.act_force(&sc[i], &pa)),
-        None => {
-            let x = &x_parent[i];
-            (ia.transformed(x), x.act_force(&pa))
-        }
-    }
+    (poses.articulated_in_parent(model, i, &ia), poses.force_in_parent(model, i, &pa))
 }
 
 /// Records the lanes whose joint inertia `d` at joint `i` is not positive
@@ -392,54 +380,68 @@ fn acceleration_step<const K: usize>(
     (qdd, a)
 }
 
-/// Force `f` on body `i` in its parent's coordinates (`Se3::act_force` of
-/// its pose), by the split transform where the joint has one.
-#[inline(always)]
-pub(super) fn force_in_parent<const K: usize>(
-    model: &BatchModel<K>,
-    x_parent: &[BSe3<K>],
-    sc: &[(Lane<K>, Lane<K>)],
-    i: usize,
-    f: &BForce<K>,
-) -> BForce<K> {
-    match &model.axial[i] {
-        Some(ax) => ax.act_force(&sc[i], f),
-        None => x_parent[i].act_force(f),
-    }
+/// Each body's pose in its parent, in the form the kernels transform with:
+/// `(sin theta, cos theta)` for a joint with a split transform
+/// ([`super::axial`]), the pose itself for the others.
+#[derive(Clone, Debug)]
+pub(super) struct Poses<const K: usize> {
+    /// The pose, for joints without a split transform.
+    x_parent: Vec<BSe3<K>>,
+    /// `(sin theta, cos theta)`, `theta = sign q`, for joints with one.
+    sc: Vec<(Lane<K>, Lane<K>)>,
 }
 
-/// The placement of every body without a split transform in its parent
-/// ([`placement`]), and
-/// `(sin theta, cos theta)`, `theta = sign q`, for those with one.
-#[inline(always)]
-pub(super) fn update_poses<const K: usize>(
-    model: &BatchModel<K>,
-    x_parent: &mut [BSe3<K>],
-    sc: &mut [(Lane<K>, Lane<K>)],
-    q: &[Lane<K>],
-) {
-    for i in 0..model.nv() {
-        match &model.axial[i] {
-            Some(ax) => sc[i] = sin_cos(q[i] * Lane::splat(ax.sign)),
-            None => x_parent[i] = placement(model, i, q[i]),
+impl<const K: usize> Poses<K> {
+    /// Room for `n` joints.
+    pub(super) fn new(n: usize) -> Self {
+        Self { x_parent: vec![BSe3::default(); n], sc: vec![(Lane::splat(0.0), Lane::splat(1.0)); n] }
+    }
+
+    /// Whether both tables have one entry per joint of an `n`-joint model.
+    fn holds(&self, n: usize) -> bool {
+        self.x_parent.len() == n && self.sc.len() == n
+    }
+
+    /// The poses at joint positions `q` ([`placement`] for the joints
+    /// without a split transform).
+    #[inline(always)]
+    pub(super) fn update(&mut self, model: &BatchModel<K>, q: &[Lane<K>]) {
+        for i in 0..model.nv() {
+            match &model.axial[i] {
+                Some(ax) => self.sc[i] = sin_cos(q[i] * Lane::splat(ax.sign)),
+                None => self.x_parent[i] = placement(model, i, q[i]),
+            }
         }
     }
-}
 
-/// Motion `m` of body `i`'s parent in body `i`'s coordinates
-/// (`Se3::inv_act_motion` of its pose), by the split transform where
-/// the joint has one.
-#[inline(always)]
-pub(super) fn motion_in_child<const K: usize>(
-    model: &BatchModel<K>,
-    x_parent: &[BSe3<K>],
-    sc: &[(Lane<K>, Lane<K>)],
-    i: usize,
-    m: &BMotion<K>,
-) -> BMotion<K> {
-    match &model.axial[i] {
-        Some(ax) => ax.inv_act_motion(&sc[i], m),
-        None => x_parent[i].inv_act_motion(m),
+    /// Motion `m` of body `i`'s parent in body `i`'s coordinates
+    /// (`Se3::inv_act_motion` of its pose).
+    #[inline(always)]
+    pub(super) fn motion_in_child(&self, model: &BatchModel<K>, i: usize, m: &BMotion<K>) -> BMotion<K> {
+        match &model.axial[i] {
+            Some(ax) => ax.inv_act_motion(&self.sc[i], m),
+            None => self.x_parent[i].inv_act_motion(m),
+        }
+    }
+
+    /// Force `f` on body `i` in its parent's coordinates (`Se3::act_force`
+    /// of its pose).
+    #[inline(always)]
+    pub(super) fn force_in_parent(&self, model: &BatchModel<K>, i: usize, f: &BForce<K>) -> BForce<K> {
+        match &model.axial[i] {
+            Some(ax) => ax.act_force(&self.sc[i], f),
+            None => self.x_parent[i].act_force(f),
+        }
+    }
+
+    /// Articulated inertia `ia` of body `i` in its parent's coordinates
+    /// (`X^* I X^-1` of its pose).
+    #[inline(always)]
+    fn articulated_in_parent(&self, model: &BatchModel<K>, i: usize, ia: &BArticulated<K>) -> BArticulated<K> {
+        match &model.axial[i] {
+            Some(ax) => ax.transform_articulated(&self.sc[i], ia),
+            None => ia.transformed(&self.x_parent[i]),
+        }
     }
 }
 

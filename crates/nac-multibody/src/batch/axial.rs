@@ -216,8 +216,9 @@ mod tests {
         }
     }
 
-    fn flat_v(v: &V3<2>) -> Vec<Lane<2>> {
-        vec![v.x, v.y, v.z]
+    /// A spatial vector's six lane values.
+    fn flat(ang: &V3<2>, lin: &V3<2>) -> Vec<Lane<2>> {
+        vec![ang.x, ang.y, ang.z, lin.x, lin.y, lin.z]
     }
 
     fn flat_art(a: &BArticulated<2>) -> Vec<Lane<2>> {
@@ -246,17 +247,11 @@ mod tests {
                         let m = BMotion { ang: v3(1), lin: v3(4) };
                         let got = ax.inv_act_motion(&sc, &m);
                         let want = general.inv_act_motion(&m);
-                        close(
-                            &[flat_v(&got.ang), flat_v(&got.lin)].concat(),
-                            &[flat_v(&want.ang), flat_v(&want.lin)].concat(),
-                        );
+                        close(&flat(&got.ang, &got.lin), &flat(&want.ang, &want.lin));
                         let f = BForce { ang: v3(7), lin: v3(10) };
                         let got = ax.act_force(&sc, &f);
                         let want = general.act_force(&f);
-                        close(
-                            &[flat_v(&got.ang), flat_v(&got.lin)].concat(),
-                            &[flat_v(&want.ang), flat_v(&want.lin)].concat(),
-                        );
+                        close(&flat(&got.ang, &got.lin), &flat(&want.ang, &want.lin));
                         let sym = |k: usize| BSym {
                             xx: lane(k),
                             yy: lane(k + 1),

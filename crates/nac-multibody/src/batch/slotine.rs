@@ -20,10 +20,10 @@
 //! `f_i` from the spatial inertia instead; the two agree to rounding
 //! (tested), and a lane's numbers do not depend on `K` (tested exactly).
 
-use super::aba::{cross_axis, force_in_parent, motion_in_child, update_poses};
+use super::aba::{Poses, cross_axis};
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
-use super::spatial::{BForce, BMotion, BSe3, base_acceleration};
+use super::spatial::{BForce, BMotion, base_acceleration};
 use crate::{DynamicsError, Model};
 
 /// The per-lane parameters and the preallocated workspace of
@@ -33,8 +33,7 @@ pub struct SlotineLiBatch<const K: usize> {
     /// `phi_i` per body, entry `k` for all lanes.
     phi: Vec<[Lane<K>; 10]>,
     armature: Vec<Lane<K>>,
-    x_parent: Vec<BSe3<K>>,
-    sc: Vec<(Lane<K>, Lane<K>)>,
+    poses: Poses<K>,
     v: Vec<BMotion<K>>,
     w: Vec<BMotion<K>>,
     alpha: Vec<BMotion<K>>,
@@ -53,8 +52,7 @@ impl<const K: usize> SlotineLiBatch<K> {
         let mut out = Self {
             phi: vec![[Lane::splat(0.0); 10]; n],
             armature: vec![Lane::splat(0.0); n],
-            x_parent: vec![BSe3::default(); n],
-            sc: vec![(Lane::splat(0.0), Lane::splat(1.0)); n],
+            poses: Poses::new(n),
             v: vec![BMotion::default(); n],
             w: vec![BMotion::default(); n],
             alpha: vec![BMotion::default(); n],
@@ -176,18 +174,18 @@ fn kernel<const K: usize>(
     r: &[Lane<K>],
 ) {
     let n = work.nv();
-    update_poses(model, &mut work.x_parent, &mut work.sc, q);
+    work.poses.update(model, q);
     let a0 = base_acceleration::<K>(model.structure.gravity());
     for i in 0..n {
-        let (x, sc) = (&work.x_parent, &work.sc);
+        let x = &work.poses;
         let (vp, wp, ap, rp) = match model.structure.parent(i) {
             Some(p) => (
-                motion_in_child(model, x, sc, i, &work.v[p]),
-                motion_in_child(model, x, sc, i, &work.w[p]),
-                motion_in_child(model, x, sc, i, &work.alpha[p]),
-                motion_in_child(model, x, sc, i, &work.rho[p]),
+                x.motion_in_child(model, i, &work.v[p]),
+                x.motion_in_child(model, i, &work.w[p]),
+                x.motion_in_child(model, i, &work.alpha[p]),
+                x.motion_in_child(model, i, &work.rho[p]),
             ),
-            None => (BMotion::default(), BMotion::default(), motion_in_child(model, x, sc, i, &a0), BMotion::default()),
+            None => (BMotion::default(), BMotion::default(), x.motion_in_child(model, i, &a0), BMotion::default()),
         };
         let (vi, wi, ai, ri) = match model.revolute_axis[i] {
             Some((k, sign)) => {
@@ -225,7 +223,7 @@ fn kernel<const K: usize>(
         };
         work.tau[i] = work.armature[i].mul_add(a[i], sf);
         if let Some(p) = model.structure.parent(i) {
-            let fp = force_in_parent(model, &work.x_parent, &work.sc, i, &f);
+            let fp = work.poses.force_in_parent(model, i, &f);
             work.f[p] = work.f[p].add(&fp);
         }
     }
