@@ -441,6 +441,42 @@ pub fn simulate_batch<const K: usize>(
     Ok(runs.into_iter().enumerate().map(|(l, run)| run.finish(&plants[l], &controllers[l], wall)).collect())
 }
 
+/// The batch widths [`simulate_lanes`] is compiled for: 4 (one AVX2
+/// register of doubles) and 8 (one AVX-512 register), the widths the
+/// sweeps use.
+pub const LANE_WIDTHS: [usize; 2] = [4, 8];
+
+/// [`simulate_batch`] at a width chosen at run time, one of
+/// [`LANE_WIDTHS`]; the same outcomes, bit for bit.
+///
+/// Unlike the generic [`simulate_batch`], which every crate that calls it
+/// compiles again for its own widths (at that crate's optimisation level),
+/// this function and the batched kernels under it are compiled once, here.
+/// So a crate that only sets trials up and reads their outcomes (the
+/// experiments, the Python bindings) can call it and be compiled quickly,
+/// or without optimisation, and still step its trials at full speed.
+///
+/// # Errors
+/// As [`simulate_batch`]; [`ControlError::InvalidSetting`] for a width
+/// that is not one of [`LANE_WIDTHS`].
+pub fn simulate_lanes(
+    width: usize,
+    plants: &mut [Plant],
+    controllers: &mut [AdaptiveController],
+    references: &[Reference],
+    configs: &[SimConfig],
+) -> Result<Vec<SimOutcome>, ControlError> {
+    match width {
+        4 => simulate_batch::<4>(plants, controllers, references, configs),
+        8 => simulate_batch::<8>(plants, controllers, references, configs),
+        other => Err(ControlError::InvalidSetting {
+            what: "batch width",
+            value: other as f64,
+            why: "simulate_lanes is compiled for the widths in LANE_WIDTHS (4 and 8); simulate_batch takes any",
+        }),
+    }
+}
+
 /// Where a lane's control tick stands between its two halves.
 enum LaneTick {
     /// The controller failed in its first half (boxed: a rare case should

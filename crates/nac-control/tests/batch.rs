@@ -159,7 +159,20 @@ fn strip(mut o: SimOutcome) -> SimOutcome {
     o
 }
 
+/// The batched loop of `run` (a function with `simulate_batch`'s
+/// signature), named `label` in messages.
+type BatchRun<'a> = &'a dyn Fn(
+    &mut [Plant],
+    &mut [AdaptiveController],
+    &[Reference],
+    &[SimConfig],
+) -> Result<Vec<SimOutcome>, ControlError>;
+
 fn batch_equals_scalar<const K: usize>(make: impl Fn() -> Vec<Setup>) {
+    lanes_equal_scalar(&format!("K={K}"), &|p, c, r, s| simulate_batch::<K>(p, c, r, s), make);
+}
+
+fn lanes_equal_scalar(label: &str, run: BatchRun<'_>, make: impl Fn() -> Vec<Setup>) {
     let mut final_states = Vec::new();
     let expected: Vec<SimOutcome> = make()
         .into_iter()
@@ -176,17 +189,17 @@ fn batch_equals_scalar<const K: usize>(make: impl Fn() -> Vec<Setup>) {
         references.push(s.reference);
         configs.push(s.config);
     }
-    let got = simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs).unwrap();
+    let got = run(&mut plants, &mut controllers, &references, &configs).unwrap();
     assert_eq!(got.len(), expected.len());
     for (l, (g, e)) in got.into_iter().zip(&expected).enumerate() {
         // Debug prints every f64 exactly (shortest round trip, the sign of
         // zero, NaN), and NaN != NaN would defeat `==` on a failed lane's record.
-        assert_eq!(format!("{:?}", strip(g)), format!("{e:?}"), "K={K} trial {l}");
+        assert_eq!(format!("{:?}", strip(g)), format!("{e:?}"), "{label} trial {l}");
         // The plants are left where `simulate` leaves them.
         assert_eq!(
             format!("{:?} {:?}", plants[l].q(), plants[l].qd()),
             final_states[l],
-            "K={K} trial {l}: final state"
+            "{label} trial {l}: final state"
         );
     }
 }
@@ -223,6 +236,30 @@ fn simulate_batch_is_the_same_for_every_width_and_with_rk4() {
     batch_equals_scalar::<4>(|| small(false));
     batch_equals_scalar::<3>(|| small(true));
     batch_equals_scalar::<1>(|| small(false).into_iter().take(1).collect());
+}
+
+#[test]
+fn simulate_lanes_is_simulate_batch_at_a_run_time_width() {
+    let small = || {
+        let mut t: Vec<Setup> = trials().into_iter().take(3).collect();
+        for s in &mut t {
+            s.reference = Reference::uniform(7, 0.8, 1.0, 1);
+        }
+        t
+    };
+    for width in LANE_WIDTHS {
+        lanes_equal_scalar(&format!("width {width}"), &|p, c, r, s| simulate_lanes(width, p, c, r, s), small);
+    }
+    // A width it is not compiled for is refused, naming the width.
+    let t = small();
+    let refs: Vec<Reference> = t.iter().map(|s| s.reference.clone()).collect();
+    let cfgs: Vec<SimConfig> = t.iter().map(|s| s.config.clone()).collect();
+    let (mut plants, mut controllers): (Vec<_>, Vec<_>) = t.into_iter().map(|s| (s.plant, s.controller)).unzip();
+    let refused = simulate_lanes(3, &mut plants, &mut controllers, &refs, &cfgs);
+    assert!(
+        matches!(refused, Err(ControlError::InvalidSetting { what: "batch width", value, .. }) if value == 3.0),
+        "{refused:?}"
+    );
 }
 
 #[test]

@@ -444,24 +444,25 @@ impl BadPriorExperiment {
         BadPriorOutput { trial: trial.clone(), outcome, inconsistent_ticks, solves }
     }
 
-    /// Runs up to `K` trials together ([`nac_control::simulate_batch`]);
+    /// Runs up to `width` trials together ([`nac_control::simulate_lanes`]);
     /// output `l` is, number for number, what [`BadPriorExperiment::run_trial`]
     /// gives trial `l` (each lane is bit-identical to the trial alone). A
     /// batch that cannot be set up or shared falls back to one trial at a
     /// time, so that errors read as they do there.
-    fn run_batch<const K: usize>(
+    fn run_batch(
         &self,
+        width: usize,
         robot: &Model,
         trials: &[BadPriorTrial],
     ) -> Vec<Result<BadPriorOutput, ExperimentError>> {
         let scalar = || trials.iter().map(|t| self.run_trial(robot, t)).collect();
-        if trials.len() <= 1 || trials.len() > K {
+        if trials.len() <= 1 || trials.len() > width {
             return scalar();
         }
         let Ok(setups) = trials.iter().map(|t| self.setup(robot, t)).collect::<Result<Vec<_>, _>>() else {
             return scalar();
         };
-        match simulate_together::<K>(setups) {
+        match simulate_together(width, setups) {
             Ok(runs) => runs
                 .into_iter()
                 .zip(trials)
@@ -501,8 +502,7 @@ impl BadPriorExperiment {
                 .par_chunks(width)
                 .map(|chunk| match width {
                     1 => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
-                    4 => self.run_batch::<4>(robot, chunk),
-                    8 => self.run_batch::<8>(robot, chunk),
+                    4 | 8 => self.run_batch(width, robot, chunk),
                     // Listed in `BATCH_WIDTHS` but not compiled here: an
                     // error, never a silent fall-back.
                     other => chunk

@@ -82,13 +82,14 @@ pub fn default_batch() -> usize {
     nac_multibody::batch::native_width()
 }
 
-/// The batch widths the sweep is compiled for: 1 (the scalar plant) and the
-/// widths [`default_batch`] picks, 4 (AVX2, or two-wide SSE2 and NEON) and 8
-/// (AVX-512). Each compiled width costs about 15 s of CPU time in a fresh
-/// build of this crate, and widths 2 and 16 were slower than 4 and 8 on
-/// both instruction sets (`docs/benchmarks.md`, "Trials per second per
-/// core"; the batched kernels themselves take any width).
-pub const BATCH_WIDTHS: [usize; 3] = [1, 4, 8];
+/// The batch widths the sweep takes: 1 (the scalar plant) and the widths of
+/// [`nac_control::LANE_WIDTHS`], which [`default_batch`] picks from: 4
+/// (AVX2, or two-wide SSE2 and NEON) and 8 (AVX-512). Each compiled width
+/// costs about 15 s of CPU time in a fresh build of `nac-control`, and
+/// widths 2 and 16 were slower than 4 and 8 on both instruction sets
+/// (`docs/benchmarks.md`, "Trials per second per core"; the batched
+/// kernels themselves take any width).
+pub const BATCH_WIDTHS: [usize; 3] = [1, nac_control::LANE_WIDTHS[0], nac_control::LANE_WIDTHS[1]];
 
 /// Runs `trials` on a batch of `width` lanes.
 fn run_trials(
@@ -99,8 +100,7 @@ fn run_trials(
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
     match width {
         1 => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
-        4 => run_batch::<4>(exp, robot, trials),
-        8 => run_batch::<8>(exp, robot, trials),
+        4 | 8 => run_batch(width, exp, robot, trials),
         // A width in `BATCH_WIDTHS` without its arm here: an error rather
         // than a silent fall-back to the scalar plant (the tests run every
         // listed width).

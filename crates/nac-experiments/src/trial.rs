@@ -6,7 +6,7 @@ use crate::realism::{JointAdaptationSpec, JointMode};
 use crate::spec::{Cases, Experiment};
 use nac_control::{
     Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimConfig, SimOutcome, perturbed_estimate,
-    simulate, simulate_batch,
+    simulate, simulate_lanes,
 };
 use nac_multibody::{JointParams, Model, SignFunction};
 use rand::SeedableRng;
@@ -341,13 +341,16 @@ pub(crate) struct Simulation {
     pub(crate) config: SimConfig,
 }
 
-/// Simulates up to `K` closed loops together ([`nac_control::simulate_batch`],
-/// each lane bit-identical to the loop alone) and returns each one's outcome
-/// with its controller as the run left it.
+/// Simulates up to `width` closed loops together on the batched plant
+/// ([`nac_control::simulate_lanes`], each lane bit-identical to the loop
+/// alone) and returns each one's outcome with its controller as the run
+/// left it.
 ///
 /// # Errors
-/// As `simulate_batch` (for example loops that cannot share a batch).
-pub(crate) fn simulate_together<const K: usize>(
+/// As `simulate_lanes` (for example loops that cannot share a batch, or a
+/// width it is not compiled for).
+pub(crate) fn simulate_together(
+    width: usize,
     sims: impl IntoIterator<Item = Simulation>,
 ) -> Result<Vec<(SimOutcome, AdaptiveController)>, nac_control::ControlError> {
     let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
@@ -357,7 +360,7 @@ pub(crate) fn simulate_together<const K: usize>(
         references.push(s.reference);
         configs.push(s.config);
     }
-    let outcomes = simulate_batch::<K>(&mut plants, &mut controllers, &references, &configs)?;
+    let outcomes = simulate_lanes(width, &mut plants, &mut controllers, &references, &configs)?;
     Ok(outcomes.into_iter().zip(controllers).collect())
 }
 
@@ -414,29 +417,37 @@ pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<Trial
     Ok(TrialOutput { trial: trial.clone(), outcome, redraws })
 }
 
-/// Runs up to `K` trials together on the batched plant
-/// ([`nac_control::simulate_batch`]); output `l` is, number for number,
+/// Runs up to `width` trials together on the batched plant
+/// ([`nac_control::simulate_lanes`]; `width` one of
+/// [`nac_control::LANE_WIDTHS`]); output `l` is, number for number,
 /// what [`run_trial`] gives trial `l` (only `wall_seconds` differs: the
 /// batch's time shared equally).
 ///
 /// The batched path supports every setting of the scalar one. A batch it
 /// cannot take (a trial that cannot be set up, or trials that cannot share a
 /// batch) falls back to [`run_trial`] for each of its trials, so every error
-/// is reported exactly as the scalar path reports it.
-pub fn run_batch<const K: usize>(
+/// is reported exactly as the scalar path reports it. A width the batched
+/// plant is not compiled for is an error for every trial, never a silent
+/// fall-back.
+pub fn run_batch(
+    width: usize,
     exp: &Experiment,
     robot: &Model,
     trials: &[Trial],
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
+    if !nac_control::LANE_WIDTHS.contains(&width) {
+        let message = crate::runner::unsupported_width_message(width);
+        return trials.iter().map(|t| Err(trial_error(exp, t, message.clone()))).collect();
+    }
     let scalar = || trials.iter().map(|t| run_trial(exp, robot, t)).collect();
-    if trials.len() <= 1 || trials.len() > K {
+    if trials.len() <= 1 || trials.len() > width {
         return scalar();
     }
     let Ok(setups) = trials.iter().map(|t| setup(exp, robot, t)).collect::<Result<Vec<_>, _>>() else {
         return scalar();
     };
     let redraws: Vec<usize> = setups.iter().map(|s| s.redraws).collect();
-    match simulate_together::<K>(setups.into_iter().map(|s| s.sim)) {
+    match simulate_together(width, setups.into_iter().map(|s| s.sim)) {
         Ok(runs) => runs
             .into_iter()
             .zip(trials.iter().zip(redraws))
