@@ -204,6 +204,18 @@ pub(crate) fn check_lens(n: usize, inputs: &[(&'static str, &[f64])]) -> Result<
     inputs.iter().try_for_each(|(what, v)| check_len(what, v, n))
 }
 
+/// Checks that `data` is the workspace of a model with `n` joints (the
+/// [`crate::Data`] that `Data::new` made for it): a workspace made for
+/// another model would otherwise index out of its buffers.
+#[inline]
+pub(crate) fn check_data(data: &crate::Data, n: usize) -> Result<(), DynamicsError> {
+    if data.n == n {
+        Ok(())
+    } else {
+        Err(DynamicsError::Dimension { what: "workspace (Data)", expected: n, got: data.n })
+    }
+}
+
 /// Checks the length of an input vector.
 #[inline]
 pub(crate) fn check_len(what: &'static str, v: &[f64], expected: usize) -> Result<(), DynamicsError> {

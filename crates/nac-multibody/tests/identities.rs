@@ -394,6 +394,48 @@ fn wrong_lengths_are_reported() {
 }
 
 #[test]
+fn a_workspace_made_for_another_model_is_refused() {
+    // Data::new for the 6-joint UR5, used with the 7-joint WAM: every
+    // algorithm says so instead of indexing past the workspace's buffers.
+    let model = wam();
+    let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/ur5.urdf")).unwrap();
+    let mut data = Data::new(&ur5);
+    let z = [0.1; 7];
+    let mut x = [1.0; 7];
+    let frame = model.frames().last().unwrap().clone();
+    let sign = SignFunction::Tanh { velocity_scale: 0.01 };
+    let expected = DynamicsError::Dimension { what: "workspace (Data)", expected: 7, got: 6 };
+    let d = &mut data;
+    let errors = [
+        ("rnea", rnea(&model, d, &z, &z, &z).err()),
+        ("nonlinear_effects", nonlinear_effects(&model, d, &z, &z).err()),
+        ("aba", aba(&model, d, &z, &z, &z).err()),
+        ("forward_dynamics_crba", forward_dynamics_crba(&model, d, &z, &z, &z).err()),
+        ("crba", crba(&model, d, &z).err()),
+        ("gravity_torques", gravity_torques(&model, d, &z).err()),
+        ("coriolis_matrix", coriolis_matrix(&model, d, &z, &z).err()),
+        ("kinetic_energy", kinetic_energy(&model, d, &z, &z).err()),
+        ("potential_energy", potential_energy(&model, d, &z).err()),
+        ("forward_kinematics", forward_kinematics(&model, d, &z).err()),
+        ("frame_jacobian", frame_jacobian(&model, d, &z, &frame, ReferenceFrame::World).err()),
+        ("mass_matrix_solve", mass_matrix_solve(&model, d, &z, &mut x).err()),
+        ("regressor", regressor(&model, d, &z, &z, &z).err()),
+        ("slotine_li_regressor", slotine_li_regressor(&model, d, &z, &z, &z, &z).err()),
+        ("slotine_li", slotine_li(&model, d, &z, &z, &z, &z).err()),
+        ("joint_regressor", joint_regressor(&model, d, &z, &z, sign).err()),
+        ("momentum", MomentumRegressor::new(&model, None).unwrap().compute(&model, d, &z, &z).err()),
+        ("filtered", FilteredRegressor::new(&model, 10.0, 1e-3, None).unwrap().update(&model, d, &z, &z, &z).err()),
+    ];
+    for (name, err) in errors {
+        assert_eq!(err.as_ref(), Some(&expected), "{name}");
+    }
+    let mut b = vec![0.0; 70];
+    let err = slotine_li_with_adjoint(&model, d, &z, &z, &z, &z, &z, &mut b).unwrap_err();
+    assert_eq!(err, expected);
+    assert!(err.to_string().contains("workspace (Data)` has length 6, the model needs 7"), "{err}");
+}
+
+#[test]
 fn inconsistent_parameters_are_reported_by_forward_dynamics() {
     let mut model = wam();
     let mut bad = *model.link_params(6);

@@ -1,7 +1,7 @@
 //! Forward dynamics: the articulated-body algorithm, and CRBA + Cholesky.
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len, check_lens};
+use crate::error::{DynamicsError, check_data, check_len, check_lens};
 use crate::{Data, Model};
 use nac_spatial::ArticulatedInertia;
 
@@ -22,6 +22,7 @@ pub fn aba<'d>(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd), ("tau", tau)])?;
     update_placements(model, data, q);
@@ -92,6 +93,7 @@ pub fn forward_dynamics_crba<'d>(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_len("tau", tau, n)?;
     super::rnea::nonlinear_effects(model, data, q, qd)?;

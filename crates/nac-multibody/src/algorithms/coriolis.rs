@@ -1,7 +1,7 @@
 //! The Christoffel-consistent Coriolis matrix `C(q, qd)`.
 
 use super::update_placements;
-use crate::error::{DynamicsError, check_lens};
+use crate::error::{DynamicsError, check_data, check_lens};
 use crate::{Data, Model};
 use nac_spatial::Motion;
 use nalgebra::DMatrix;
@@ -33,6 +33,7 @@ pub fn coriolis_matrix<'d>(
     q: &[f64],
     qd: &[f64],
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd)])?;
     update_placements(model, data, q);

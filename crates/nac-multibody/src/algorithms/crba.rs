@@ -1,6 +1,6 @@
 //! The composite-rigid-body algorithm for the mass matrix (RBDA table 6.2).
 
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_data, check_len};
 use crate::{Data, JointKind, Model};
 use nac_spatial::{Mat3, Se3, Vec3};
 use nalgebra::DMatrix;
@@ -36,6 +36,7 @@ use nalgebra::DMatrix;
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>, DynamicsError> {
+    check_data(data, model.nv())?;
     check_len("q", q, model.nv())?;
     nac_spd::update::dispatch_four_wide(CrbaOp { model, data: &mut *data, q });
     Ok(&data.mass)

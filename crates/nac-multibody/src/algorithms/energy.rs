@@ -1,7 +1,7 @@
 //! Kinetic and potential energy.
 
 use super::update_placements;
-use crate::error::{DynamicsError, check_len, check_lens};
+use crate::error::{DynamicsError, check_data, check_len, check_lens};
 use crate::{Data, Model};
 
 /// Kinetic energy `1/2 qd^T M(q) qd = sum_i 1/2 (v_i . (I_i v_i) + Ia_i qd_i^2)`
@@ -10,6 +10,7 @@ use crate::{Data, Model};
 /// # Errors
 /// [`DynamicsError::Dimension`] if an input has the wrong length.
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> Result<f64, DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd)])?;
     update_placements(model, data, q);
@@ -33,6 +34,7 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> 
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64, DynamicsError> {
+    check_data(data, model.nv())?;
     check_len("q", q, model.nv())?;
     update_placements(model, data, q);
     let g = model.gravity();

@@ -37,7 +37,7 @@
 //! other error is the simulator's or the sensor's.
 
 use super::momentum::MomentumRegressor;
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_data, check_len};
 use crate::{Data, Model, SignFunction};
 use nalgebra::DMatrix;
 
@@ -135,6 +135,7 @@ impl FilteredRegressor {
         qd: &[f64],
         tau_held: &[f64],
     ) -> Result<(), DynamicsError> {
+        check_data(data, model.nv())?;
         check_len("tau_held", tau_held, model.nv())?;
         std::mem::swap(&mut self.current, &mut self.previous);
         if let Err(e) = self.current.compute(model, data, q, qd) {

@@ -16,7 +16,7 @@
 //!
 //! where `M` includes `diag(Ia)` and `Y` is [`crate::slotine_li_regressor`].
 
-use crate::error::{DynamicsError, check_lens};
+use crate::error::{DynamicsError, check_data, check_lens};
 use crate::{Data, Model};
 use nalgebra::DMatrix;
 
@@ -106,6 +106,7 @@ pub fn joint_regressor<'d>(
     a: &[f64],
     sign: SignFunction,
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("qd", qd), ("a", a)])?;
     sign.validate()?;

@@ -1,7 +1,7 @@
 //! The generalised gravity `g(q)` from subtree weights, with no velocity or
 //! acceleration pass.
 
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_data, check_len};
 use crate::{Data, JointKind, Model};
 
 /// The gravity torques `g(q)`, equal to `RNEA(q, 0, 0)`, in one forward pass
@@ -32,6 +32,7 @@ use crate::{Data, JointKind, Model};
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
 pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_len("q", q, n)?;
     // Forward: poses in the base frame and each body's own mass and first

@@ -1,7 +1,7 @@
 //! Forward kinematics and frame Jacobians.
 
 use super::update_placements;
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_data, check_len};
 use crate::{Data, Frame, Model};
 use nac_spatial::Se3;
 use nalgebra::Matrix6xX;
@@ -22,6 +22,7 @@ pub enum ReferenceFrame {
 /// # Errors
 /// [`DynamicsError::Dimension`] if `q` has the wrong length.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
+    check_data(data, model.nv())?;
     check_len("q", q, model.nv())?;
     update_placements(model, data, q);
     Ok(())

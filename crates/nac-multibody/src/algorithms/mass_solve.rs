@@ -1,7 +1,7 @@
 //! Solving with the mass matrix: `M(q) x = y` by CRBA and a Cholesky
 //! factorisation (faer, in place, no allocation).
 
-use crate::error::{DynamicsError, check_len};
+use crate::error::{DynamicsError, check_data, check_len};
 use crate::{Data, Model};
 use faer::MatMut;
 use faer::dyn_stack::MemStack;
@@ -44,6 +44,7 @@ pub(crate) fn solve_factored(data: &mut Data, x: &mut [f64]) {
 /// [`DynamicsError::SingularMassMatrix`] if `M(q)` is not positive-definite
 /// (for example for physically inconsistent parameter estimates).
 pub fn mass_matrix_solve(model: &Model, data: &mut Data, q: &[f64], x: &mut [f64]) -> Result<(), DynamicsError> {
+    check_data(data, model.nv())?;
     check_len("x", x, model.nv())?;
     super::crba::crba(model, data, q)?;
     factor_mass_matrix(data)?;

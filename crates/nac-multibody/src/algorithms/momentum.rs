@@ -33,7 +33,7 @@
 //! constant, so not in `C`), friction adds `Fv_j qd_j + Fc_j s(qd_j)` to `Y_c`.
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_lens};
+use crate::error::{DynamicsError, check_data, check_lens};
 use crate::{Data, Model, SignFunction};
 use nac_spatial::{Motion, bilinear_gradient};
 use nalgebra::DMatrix;
@@ -95,6 +95,7 @@ impl MomentumRegressor {
     /// [`DynamicsError::Dimension`] for wrong input lengths or a model with
     /// another number of joints.
     pub fn compute(&mut self, model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) -> Result<(), DynamicsError> {
+        check_data(data, model.nv())?;
         let n = self.n;
         if model.nv() != n {
             return Err(DynamicsError::Dimension { what: "model joints", expected: n, got: model.nv() });

@@ -3,7 +3,7 @@
 
 use super::slotine_li::outward_pass;
 use super::update_placements;
-use crate::error::{DynamicsError, check_lens};
+use crate::error::{DynamicsError, check_data, check_lens};
 use crate::{Data, Model};
 use nac_spatial::BodyRegressor;
 use nalgebra::DMatrix;
@@ -31,6 +31,7 @@ pub fn slotine_li_regressor<'d>(
     v: &[f64],
     a: &[f64],
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a)])?;
     update_placements(model, data, q);

@@ -1,7 +1,7 @@
 //! The recursive Newton-Euler algorithm (RBDA table 5.1).
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len, check_lens};
+use crate::error::{DynamicsError, check_data, check_len, check_lens};
 use crate::{Data, Model};
 
 /// Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` by the recursive
@@ -22,6 +22,7 @@ pub fn rnea<'d>(
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd), ("qdd", qdd)])?;
     update_placements(model, data, q);
@@ -63,6 +64,7 @@ pub fn nonlinear_effects<'d>(
     q: &[f64],
     qd: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     check_len("q", q, model.nv())?;
     data.scratch.fill(0.0);
     let zeros = std::mem::take(&mut data.scratch);

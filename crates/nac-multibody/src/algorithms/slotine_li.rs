@@ -4,7 +4,7 @@
 //! gives the adaptation signal `b = Y^T r` without forming `Y`.
 
 use super::{base_acceleration, update_placements};
-use crate::error::{DynamicsError, check_len, check_lens};
+use crate::error::{DynamicsError, check_data, check_len, check_lens};
 use crate::{Data, Model};
 use nac_spatial::{Motion, body_regressor_transpose_apply};
 
@@ -50,6 +50,7 @@ pub fn slotine_li<'d>(
     v: &[f64],
     a: &[f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_lens(n, &[("q", q), ("qd", qd), ("v", v), ("a", a)])?;
     update_placements(model, data, q);
@@ -98,6 +99,7 @@ pub fn slotine_li_with_adjoint<'d>(
     r: &[f64],
     b_out: &mut [f64],
 ) -> Result<&'d [f64], DynamicsError> {
+    check_data(data, model.nv())?;
     let n = model.nv();
     check_len("r", r, n)?;
     check_len("b_out", b_out, 10 * n)?;
