@@ -502,7 +502,7 @@ impl BadPriorExperiment {
                 .par_chunks(width)
                 .map(|chunk| match width {
                     1 => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
-                    4 | 8 => self.run_batch(width, robot, chunk),
+                    w if nac_control::LANE_WIDTHS.contains(&w) => self.run_batch(w, robot, chunk),
                     // Listed in `BATCH_WIDTHS` but not compiled here: an
                     // error, never a silent fall-back.
                     other => chunk

@@ -100,7 +100,7 @@ fn run_trials(
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
     match width {
         1 => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
-        4 | 8 => run_batch(width, exp, robot, trials),
+        w if nac_control::LANE_WIDTHS.contains(&w) => run_batch(w, exp, robot, trials),
         // A width in `BATCH_WIDTHS` without its arm here: an error rather
         // than a silent fall-back to the scalar plant (the tests run every
         // listed width).

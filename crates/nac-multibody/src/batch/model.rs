@@ -65,9 +65,8 @@ pub struct BatchModel<const K: usize> {
     /// and its sign (`S = sign e_axis`), so that the articulated-body
     /// algorithm reads `I^A S` off a column instead of multiplying.
     pub(crate) revolute_axis: Vec<Option<(usize, f64)>>,
-    /// For a revolute joint about a coordinate axis behind a
-    /// signed-permutation placement, the split transform of
-    /// [`super::axial`].
+    /// For a revolute joint about `+-z` behind a placement turned about `x`
+    /// by a multiple of `pi/2`, the split transform of [`super::axial`].
     pub(crate) axial: Vec<Option<AxialJoint<K>>>,
     /// Whether body `i` has no child.
     pub(crate) leaf: Vec<bool>,
