@@ -112,6 +112,8 @@ fn worst_rise(values: &[f64]) -> f64 {
 #[test]
 fn lyapunov_function_with_the_composite_term_is_non_increasing() {
     for (law, inv_gamma, kappa) in [
+        (AdaptationLaw::Natural(NaturalStep::Euler), 1.0, 0.05),
+        (AdaptationLaw::Natural(NaturalStep::Euler), 1.0, 1.0),
         (AdaptationLaw::Natural(NaturalStep::ExactInverse), 1.0, 0.05),
         (AdaptationLaw::Natural(NaturalStep::Retraction), 1.0, 0.05),
         (AdaptationLaw::Euclidean, 5e-5, 0.05),
@@ -122,10 +124,10 @@ fn lyapunov_function_with_the_composite_term_is_non_increasing() {
         let v0 = values[0];
         assert!(v0 > 1.0, "{}: V(0) = {v0}", law.name());
         let rise = worst_rise(&values);
-        assert!(rise < 1e-3 * v0, "composite {}: V rose by {rise} (V0 = {v0})", law.name());
+        assert!(rise < 1e-3 * v0, "composite {} (kappa {kappa}): V rose by {rise} (V0 = {v0})", law.name());
         // The composite term -kappa |W Phi_tilde|^2 makes V fall further.
         let (vc, vd) = (*values.last().unwrap(), *direct.last().unwrap());
-        assert!(vc < vd, "composite {}: V(3 s) = {vc}, direct {vd}", law.name());
+        assert!(vc < vd, "composite {} (kappa {kappa}): V(3 s) = {vc}, direct {vd}", law.name());
     }
 }
 
@@ -141,6 +143,23 @@ fn natural_composite_law_keeps_every_estimate_consistent_at_high_gain() {
         ticks += 1;
     });
     assert!(c.adaptation().all_consistent());
+    let mut margins = vec![0.0; 7];
+    c.adaptation().consistency_margins(&mut margins);
+    assert!(margins.iter().all(|&m| m > 0.0), "{margins:?}");
+}
+
+#[test]
+fn natural_composite_euler_step_keeps_every_estimate_consistent_at_the_bad_prior_gains() {
+    // The explicit Euler step is what `bad-prior` and the tick benchmark
+    // use: it is not guaranteed to stay in the cone at any gain, so check it
+    // at the gains it is used with (gamma = 1, kappa = 1), from a far guess.
+    let truth = wam();
+    let mut c = composite(AdaptationLaw::Natural(NaturalStep::Euler), 1.0, 1.0, noisy(&truth, 0.4, 9));
+    let mut ticks = 0;
+    run(&mut c, 3000, |c, _, _| {
+        assert!(c.adaptation().all_consistent(), "tick {ticks}");
+        ticks += 1;
+    });
     let mut margins = vec![0.0; 7];
     c.adaptation().consistency_margins(&mut margins);
     assert!(margins.iter().all(|&m| m > 0.0), "{margins:?}");

@@ -1,6 +1,7 @@
 //! Benchmarks of identification on the WAM (`cargo bench -p nac-identify`):
 //! building the stacked system from 10 000 samples, and the whole
-//! identification (system, normal equations, Newton) from them.
+//! identification (system, normal equations, Newton) from them, with the
+//! accelerations (100 Hz) and in the filtered form (1 kHz, held torques).
 
 use divan::black_box;
 use nac_identify::{Dataset, IdentifyOptions, Samples, TorqueForm, identify};
@@ -19,13 +20,13 @@ fn wam() -> Model {
     Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/wam7.urdf")).unwrap()
 }
 
-/// 10 000 samples at 100 Hz of a sum of sines, torques by RNEA.
-fn samples(truth: &Model) -> Samples {
+/// 10 000 samples every `dt` of a sum of sines, torques by RNEA.
+fn samples(truth: &Model, dt: f64) -> Samples {
     let n = truth.nv();
     let mut data = Data::new(truth);
     let mut s = Samples { n, qdd: Some(Vec::new()), ..Samples::default() };
     for k in 0..SAMPLES {
-        let t = k as f64 * 0.01;
+        let t = k as f64 * dt;
         let mut q = vec![0.0; n];
         let mut qd = vec![0.0; n];
         let mut qdd = vec![0.0; n];
@@ -48,6 +49,22 @@ fn samples(truth: &Model) -> Samples {
     s
 }
 
+/// `s` for the filtered form: no accelerations, and each torque held over
+/// its interval (the mean of its two ends), as the filter's zero-order hold
+/// assumes (with continuous torques the filtered identity does not hold and
+/// the problem timed would be a misspecified one).
+fn held(mut s: Samples) -> Samples {
+    s.qdd = None;
+    let n = s.n;
+    let tau = s.tau.clone();
+    for k in 0..SAMPLES - 1 {
+        for j in 0..n {
+            s.tau[k * n + j] = 0.5 * (tau[k * n + j] + tau[(k + 1) * n + j]);
+        }
+    }
+    s
+}
+
 fn prior(truth: &Model) -> Vec<Vec10> {
     (0..truth.nv()).map(|i| truth.link_params(i).map(|x| x * 1.2)).collect()
 }
@@ -55,7 +72,7 @@ fn prior(truth: &Model) -> Vec<Vec10> {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn build_system_10k_samples(bencher: divan::Bencher<'_, '_>) {
     let truth = wam();
-    let s = samples(&truth);
+    let s = samples(&truth, 0.01);
     bencher.bench_local(|| {
         Dataset::new(&truth, black_box(&s), &LINKS, TorqueForm::Acceleration, None, SIGN).unwrap().rows()
     });
@@ -64,7 +81,7 @@ fn build_system_10k_samples(bencher: divan::Bencher<'_, '_>) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn identify_10k_samples(bencher: divan::Bencher<'_, '_>) {
     let truth = wam();
-    let s = samples(&truth);
+    let s = samples(&truth, 0.01);
     let p = prior(&truth);
     bencher.bench_local(|| {
         let data = Dataset::new(&truth, black_box(&s), &LINKS, TorqueForm::Acceleration, None, SIGN).unwrap();
@@ -75,8 +92,7 @@ fn identify_10k_samples(bencher: divan::Bencher<'_, '_>) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn identify_10k_samples_filtered(bencher: divan::Bencher<'_, '_>) {
     let truth = wam();
-    let mut s = samples(&truth);
-    s.qdd = None;
+    let s = held(samples(&truth, 1e-3));
     let p = prior(&truth);
     bencher.bench_local(|| {
         let form = TorqueForm::Filtered { bandwidth: 20.0 };

@@ -57,9 +57,12 @@ fn noiseless_exciting_data_reproduces_the_torques() {
 
 #[test]
 fn a_prior_equal_to_the_truth_returns_the_truth() {
+    // Noiseless data, exciting and poorly exciting: the data term and the
+    // divergence are both zero at the truth, so it is the minimiser whether
+    // or not the data determine every direction.
     let truth = wam();
-    for noise in [0.0, 0.0] {
-        let data = dataset(&exciting(noise, 2));
+    for samples in [exciting(0.0, 2), poor(0.0, 2)] {
+        let data = dataset(&samples);
         let prior = truth_params(&truth);
         let id = identify(&truth, &data, &prior, &IdentifyOptions::default()).unwrap();
         for (a, b) in id.params.iter().zip(&prior) {
@@ -189,17 +192,13 @@ fn bounding_ellipsoids_are_respected() {
     assert!(ell[0].margin(&far) < 0.0);
 }
 
-#[test]
-fn filtered_form_identifies_from_held_torques_without_accelerations() {
-    // Exact samples of a motion whose torque is held between samples are not
-    // available from RNEA; instead check that the filtered system of the
-    // exact data reproduces W Phi = tau_f for the truth to the filter's order.
-    let truth = wam();
-    let mut s = samples(&truth, sines(7, 0.5, 0.9, 0.0), 1e-3, 3000, 0.0, 0);
+/// `s` without accelerations and with each torque held over its interval.
+/// The torques of `samples` are continuous (RNEA along a smooth path), which
+/// the filtered form's zero-order hold does not assume: hold each as the
+/// interval mean of its two ends, which keeps the filter's second order.
+fn held(mut s: Samples) -> Samples {
     s.qdd = None;
-    // tau here is continuous (RNEA along a smooth path): hold it as the
-    // interval mean of its two ends, which keeps the second order.
-    let n = 7;
+    let n = s.n;
     let mut held = s.tau.clone();
     for k in 0..s.len() - 1 {
         for j in 0..n {
@@ -207,6 +206,37 @@ fn filtered_form_identifies_from_held_torques_without_accelerations() {
         }
     }
     s.tau = held;
+    s
+}
+
+#[test]
+fn ten_thousand_samples_identify_within_fifty_newton_steps_in_both_forms() {
+    // The size of the benchmark (`cargo bench -p nac-identify`): 10 000
+    // samples, 70 unknowns, from a prior 30 % off.
+    let truth = wam();
+    let prior = perturbed(&truth, 0.3, 31);
+    let opts = IdentifyOptions { gamma: 1e-12, ..IdentifyOptions::default() };
+    let exact = samples(&truth, sines(7, 0.6, 0.9, 0.0), 0.01, 10_000, 0.0, 3);
+    let id = identify(&truth, &dataset(&exact), &prior, &opts).unwrap();
+    assert!(id.newton.converged && id.newton.iterations <= 50, "{:?}", id.newton);
+    assert!(id.fit_relative < 1e-8, "acceleration form: fit {}", id.fit_relative);
+    // The filtered form at 1 kHz (10 s), its torques held.
+    let s = held(samples(&truth, sines(7, 0.6, 0.9, 0.0), 1e-3, 10_000, 0.0, 3));
+    let data = Dataset::new(&truth, &s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
+    let (_, rel) = data.fit(&flat(&truth_params(&truth)));
+    let id = identify(&truth, &data, &prior, &opts).unwrap();
+    assert!(id.newton.converged && id.newton.iterations <= 50, "{:?}", id.newton);
+    assert!(id.fit_relative <= 2.0 * rel, "filtered form: fit {} vs truth {rel}", id.fit_relative);
+    assert!(prediction_error(&id.params, &held_out()) < 1e-3);
+}
+
+#[test]
+fn filtered_form_identifies_from_held_torques_without_accelerations() {
+    // Exact samples of a motion whose torque is held between samples are not
+    // available from RNEA; instead check that the filtered system of the
+    // exact data reproduces W Phi = tau_f for the truth to the filter's order.
+    let truth = wam();
+    let s = held(samples(&truth, sines(7, 0.5, 0.9, 0.0), 1e-3, 3000, 0.0, 0));
     let data = Dataset::new(&truth, &s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
     let (_, rel) = data.fit(&flat(&truth_params(&truth)));
     assert!(rel < 1e-5, "relative residual of the truth {rel}");
