@@ -383,3 +383,72 @@ fn joint_part_of_b_is_the_joint_regressor_transpose_times_r() {
         assert!((c.torque()[j] - plain.torque()[j] - f).abs() < 1e-12, "joint {j}");
     }
 }
+
+#[test]
+fn joint_parameters_alone_can_be_adapted_with_the_links_known() {
+    // No link adapted (an empty link list), every joint parameter adapted
+    // from a small guess: with the links' true inertias the natural law
+    // learns the friction and armature alone, and leaves the links as given.
+    let truth = with_joints(wam(), &ARMATURE, &VISCOUS, &COULOMB);
+    let guessed = with_joints(wam(), &[0.01; 7], &[0.01; 7], &[0.01; 7]);
+    let law = AdaptationLaw::Natural(NaturalStep::Euler);
+    let fixed = Adaptation::new(AdaptationLaw::NoAdaptation, 0.0, &guessed, &[]).unwrap();
+    let adapted = Adaptation::new(law, 1.0, &guessed, &[])
+        .unwrap()
+        .with_joints(&(0..7).collect::<Vec<_>>(), JointParamSelection::ALL, &guessed, None)
+        .unwrap();
+    assert!(adapted.adapts_joints() && adapted.adapts_friction());
+    let reference = Reference::uniform(7, 0.8, 5.0, 3);
+    let mut outcomes = Vec::new();
+    for a in [fixed, adapted] {
+        let mut c = AdaptiveController::new(ControlLaw::paper(), a, guessed.clone(), 1e-3).unwrap();
+        let mut plant = Plant::new(truth.clone(), Integrator::SemiImplicitEuler);
+        let out = simulate(&mut plant, &mut c, &reference, &SimConfig::default()).unwrap();
+        for i in 0..7 {
+            assert_eq!(c.estimate().link_params(i), truth.link_params(i), "link {i} changed");
+        }
+        outcomes.push((out.metrics.rms_last_round_deg, c.estimate().clone()));
+    }
+    let ((held, _), (learnt, est)) = (&outcomes[0], &outcomes[1]);
+    assert!(learnt < &(0.5 * held), "joints adapted: {learnt} deg in the last round, guess held: {held}");
+    // Every estimate moved up from its 0.01 guess towards the (larger)
+    // truth; slowly, as dtheta/dt scales with theta^2 near a small guess.
+    for j in 0..7 {
+        let p = est.joint_params(j).to_array();
+        assert!(p.iter().all(|&x| x > 0.01), "joint {j}: {p:?} did not grow from the guess");
+    }
+}
+
+#[test]
+fn an_exact_step_past_the_half_line_is_a_typed_error_naming_the_joint() {
+    // The exact step in 1/theta: 1/theta+ = 1/theta + h b. With theta = 0.01
+    // (1/theta = 100) and h = 1e-3, any b < -1e5 has no positive solution:
+    // the continuous law escapes to infinity within the period.
+    let est = with_joints(wam(), &[0.01; 7], &[0.01; 7], &[0.01; 7]);
+    let law = AdaptationLaw::Natural(NaturalStep::ExactInverse);
+    let mut a =
+        Adaptation::new(law, 1.0, &est, &[]).unwrap().with_joints(&[2], JointParamSelection::ALL, &est, None).unwrap();
+    let mut b = vec![0.0; 10 * 7 + 3 * 7];
+    let viscous_of_joint_2 = 10 * 7 + 3 * 2 + 1;
+    let mut model = est.clone();
+    b[viscous_of_joint_2] = -0.99e5;
+    a.update(&b, 1e-3, &mut model).unwrap();
+    let grown = model.joint_params(2).viscous;
+    assert!((grown - 1.0).abs() < 1e-9, "a step just inside: 1/theta = 100 - 99, got theta = {grown}");
+    b[viscous_of_joint_2] = -1.01e5;
+    let mut model = est.clone();
+    match a.update(&b, 1e-3, &mut model) {
+        Err(ControlError::LeftHalfLine { joint, parameter, .. }) => {
+            assert_eq!(joint, est.joint(2).name);
+            assert_eq!(parameter, "viscous");
+        }
+        other => panic!("expected LeftHalfLine, got {other:?}"),
+    }
+    // The retraction takes the same step without leaving the half-line.
+    let law = AdaptationLaw::Natural(NaturalStep::Retraction);
+    let mut r =
+        Adaptation::new(law, 1.0, &est, &[]).unwrap().with_joints(&[2], JointParamSelection::ALL, &est, None).unwrap();
+    let mut model = est.clone();
+    r.update(&b, 1e-3, &mut model).unwrap();
+    assert!(model.joint_params(2).viscous > 0.01);
+}

@@ -90,8 +90,13 @@ fn control_ticks_and_plant_steps_do_not_allocate() {
         est_j.set_joint_params(j, p).unwrap();
         truth_j.set_joint_params(j, p).unwrap();
     }
-    for law in [AdaptationLaw::Euclidean, AdaptationLaw::ConstPullback, AdaptationLaw::Natural(NaturalStep::Retraction)]
-    {
+    for law in [
+        AdaptationLaw::Euclidean,
+        AdaptationLaw::ConstPullback,
+        AdaptationLaw::Natural(NaturalStep::Euler),
+        AdaptationLaw::Natural(NaturalStep::ExactInverse),
+        AdaptationLaw::Natural(NaturalStep::Retraction),
+    ] {
         let a = Adaptation::new(law, law.paper_inv_gamma(), &est_j, &links)
             .unwrap()
             .with_joints(&links, JointParamSelection::ALL, &est_j, None)

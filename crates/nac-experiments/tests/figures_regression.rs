@@ -111,3 +111,51 @@ fn compare_csv(what: &str, made: &str, want: &str) {
         }
     }
 }
+
+#[test]
+fn figures_1_to_3_are_byte_identical_with_every_realistic_plant_feature_set_to_off() {
+    // Issue 8's features written out at their "off" values (zero armature
+    // and friction for every joint, no torque limits, no delay, links-only
+    // adaptation) must run the paper's plant exactly: every CSV is
+    // byte-identical to the default run's, not merely close. Only
+    // `experiment.toml` differs, as it records the settings.
+    let base = std::env::temp_dir().join(format!("nac-off-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    for exp in shortened() {
+        let mut off = exp.clone();
+        off.plant = PlantSpec {
+            joints: Some(JointValues {
+                armature: PerJoint::All(0.0),
+                viscous: PerJoint::Each(vec![0.0; 7]),
+                coulomb: PerJoint::All(0.0),
+            }),
+            torque_limits: TorqueLimits::Named("none".into()),
+            delay_ticks: 0,
+            ..PlantSpec::default()
+        };
+        off.joint_adaptation = None;
+        assert!(!off.plant.is_ideal(), "the settings must be written out, not defaulted");
+        let robot = load_robot(&exp, &root()).unwrap();
+        let opts = RunOptions { threads: 2, ..RunOptions::default() };
+        for (e, dir) in [(&exp, "default"), (&off, "off")] {
+            run(e, &robot, &base.join(dir), &opts, &mut |_, _| {}).unwrap();
+        }
+        let read = |dir: &str, file: &str| std::fs::read_to_string(base.join(dir).join(&exp.name).join(file)).ok();
+        for file in ["rounds.csv", "timeseries.csv"] {
+            let (default, off) = (read("default", file), read("off", file));
+            assert!(default.is_some() || file == "timeseries.csv", "{}: no {file}", exp.name);
+            assert!(default == off, "{}/{file} changed with the features written out as off", exp.name);
+        }
+        // `trials.csv` of an experiment with plant settings has the extra
+        // columns after the paper's (which must be unchanged), here at their
+        // "off" values.
+        let (default, off) = (read("default", "trials.csv").unwrap(), read("off", "trials.csv").unwrap());
+        assert_eq!(default.lines().count(), off.lines().count(), "{}/trials.csv: rows", exp.name);
+        for (row, (d, o)) in default.lines().zip(off.lines()).enumerate() {
+            let extra = o.strip_prefix(d).and_then(|rest| rest.strip_prefix(','));
+            let want = if row == 0 { TRIALS_EXTRA_COLUMNS } else { "none,0,,0,0,0" };
+            assert_eq!(extra, Some(want), "{}/trials.csv line {}:\n{d}\n{o}", exp.name, row + 1);
+        }
+    }
+    std::fs::remove_dir_all(&base).ok();
+}
