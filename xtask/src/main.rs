@@ -25,7 +25,10 @@ Commands:
               [--noise STD] [--seconds S] [--rate HZ] [--seed N] [--no-qdd]
 
 Built-in experiments: fig1, fig2, fig3, gains (the paper's study and our gain study),
-friction, friction-noise, friction-delay, friction-gains (joint friction and armature).
+friction, friction-noise, friction-delay, friction-gains (joint friction and armature),
+bad-prior (Fig. 3's payloads from wrong guesses of the load). With --robot, the
+friction experiments and bad-prior are skipped: they need the WAM's joint values
+and tool plate.
 
 Outputs go to target/nac/ (target/nac-quick/ with --quick); with --robot R other
 than the WAM, to target/nac/<R's file name>/ with the same layout. `cargo xtask` runs

@@ -1,0 +1,27 @@
+//! `cargo xtask help` names every built-in experiment, each one accepted by
+//! `show`, so the list cannot drift from `nac_experiments::paper::BUILT_IN`
+//! (and `bad-prior`, which runs apart from that list).
+
+use nac_experiments::paper;
+use std::process::Command;
+
+#[test]
+fn help_names_every_built_in_experiment() {
+    let out = Command::new(env!("CARGO_BIN_EXE_xtask")).arg("help").output().unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    let paragraph = help
+        .split("\n\n")
+        .find(|p| p.starts_with("Built-in experiments:"))
+        .unwrap_or_else(|| panic!("no `Built-in experiments:` paragraph:\n{help}"));
+    let words: Vec<&str> =
+        paragraph.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-')).filter(|w| !w.is_empty()).collect();
+    let mut names = paper::BUILT_IN.to_vec();
+    names.push("bad-prior");
+    for name in names {
+        assert!(words.contains(&name), "`{name}` missing from:\n{paragraph}");
+        // `show NAME` prints it, so the name is one the commands accept.
+        let show = Command::new(env!("CARGO_BIN_EXE_xtask")).args(["show", name]).output().unwrap();
+        assert!(show.status.success() && !show.stdout.is_empty(), "show {name}");
+    }
+}
