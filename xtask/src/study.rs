@@ -293,17 +293,18 @@ fn is_bad_prior_file(path: &Path) -> bool {
 }
 
 /// Runs the `bad-prior` experiment (on the WAM only: its loads sit on the
-/// WAM's tool plate) and writes its CSV files; returns the wall time.
+/// WAM's tool plate) and writes its CSV files; returns the wall time, or
+/// `None` where it was skipped (another robot).
 fn sweep_bad_prior(
     exp: &BadPriorExperiment,
     robot: &RobotChoice,
     out: &Path,
     threads: usize,
     batch: Option<usize>,
-) -> Result<f64, String> {
+) -> Result<Option<f64>, String> {
     if *robot != RobotChoice::Wam {
         println!("skipped: {} (its loads are placed on the WAM's tool plate)", exp.name);
-        return Ok(0.0);
+        return Ok(None);
     }
     let start = Instant::now();
     let path = workspace_root().join(&exp.robot);
@@ -312,7 +313,7 @@ fn sweep_bad_prior(
     let dir = exp.write(&model, &outputs, out).map_err(|e| e.to_string())?;
     let t = start.elapsed().as_secs_f64();
     println!("{}: {} trials in {t:.1} s -> {}", exp.name, outputs.len(), dir.display());
-    Ok(t)
+    Ok(Some(t))
 }
 
 fn default_out(quick: bool) -> PathBuf {
@@ -460,8 +461,9 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         timings.push((exp.name.clone(), t));
     }
     if let Some(exp) = select.bad_prior()? {
-        let t = sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)?;
-        timings.push((exp.name.clone(), t));
+        if let Some(t) = sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)? {
+            timings.push((exp.name.clone(), t));
+        }
     }
     let files = crate::plot::plot_all(&out).map_err(|e| e.to_string())?;
     for f in &files {

@@ -85,4 +85,8 @@ fn reproduce_on_the_panda_writes_the_layout_and_reports_the_skipped() {
     let across = md.split("## Across robots").nth(1).unwrap_or_else(|| panic!("no cross-robot section:\n{md}"));
     assert!(across.contains("| panda | 1 | **"), "{across}");
     assert!(!md.contains("## friction") && !md.contains("## bad-prior\n"), "{md}");
+    // The timing table lists what ran, not the skipped experiments.
+    let run = md.split("## This run").nth(1).unwrap();
+    assert!(run.contains("| fig1 |"), "{run}");
+    assert!(!run.contains("| bad-prior |") && !run.contains("| friction"), "{run}");
 }
