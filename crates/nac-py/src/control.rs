@@ -275,7 +275,12 @@ impl PyController {
 /// advanced through the run (afterwards it holds the final estimate), so
 /// use a fresh one per trial. Runs without holding the GIL.
 #[pyfunction]
-#[pyo3(signature = (truth, controller, *, plant_rate = 10000.0, integrator = "semi-implicit-euler", max_tracking_error = std::f64::consts::TAU, record_every = None))]
+// pyo3 renders a default that is a path (`TAU`) as `...` in
+// `__text_signature__`; spell the value out, as the stub `_nac.pyi` does.
+#[pyo3(
+    signature = (truth, controller, *, plant_rate = 10000.0, integrator = "semi-implicit-euler", max_tracking_error = std::f64::consts::TAU, record_every = None),
+    text_signature = "(truth, controller, *, plant_rate=10000.0, integrator='semi-implicit-euler', max_tracking_error=6.283185307179586, record_every=None)"
+)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
     truth: PyRef<'py, PyModel>,

@@ -25,7 +25,7 @@ pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// `OSError` (or `FileNotFoundError`) for an I/O error, with `message`.
-fn os_error(source: &std::io::Error, message: String) -> PyErr {
+pub(crate) fn os_error(source: &std::io::Error, message: String) -> PyErr {
     if source.kind() == std::io::ErrorKind::NotFound {
         PyFileNotFoundError::new_err(message)
     } else {

@@ -1,7 +1,7 @@
 //! `nac.sweep`: a whole experiment (a TOML file) on rayon workers, written
 //! as CSV, with the GIL released.
 
-use crate::convert::{experiment_error, value_error};
+use crate::convert::{experiment_error, os_error};
 use nac_experiments::{Experiment, RunOptions, load_robot, run};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -31,7 +31,9 @@ pub(crate) fn sweep<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let root = match root {
         Some(r) => r,
-        None => std::env::current_dir().map_err(|e| value_error(format!("current directory: {e}")))?,
+        // The working directory can be gone (removed under the process) or
+        // unreadable: a file-system failure, so `OSError` like every other.
+        None => std::env::current_dir().map_err(|e| os_error(&e, format!("current directory: {e}")))?,
     };
     let options = RunOptions { threads, batch, ..RunOptions::default() };
     let report = py

@@ -5,6 +5,7 @@ loop of `AdaptiveController.tick` with the plant stepped through `nac.plant_aba`
 
 import math
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -163,25 +164,79 @@ sigmas = [0.1]
 """
 
 
-def test_sweep_is_deterministic_and_releases_the_gil(tmp_path, wam_path):
-    root = wam_path.parents[2]
-    exp = tmp_path / "tiny.toml"
-    exp.write_text(SWEEP)
-    result = {}
+def gil_probe(work):
+    """Runs `work()` in a thread while this thread spins in Python, taking a
+    time stamp after every spin. Returns `work()`'s result, its wall time,
+    and the longest gap between consecutive stamps.
 
-    def work():
-        result["one"] = nac.sweep(exp, tmp_path / "a", threads=1, root=root)
+    A spin needs the GIL. While `work` runs in Rust with the GIL released,
+    this thread only waits for the GIL when the worker runs Python (before
+    and after the call, each switch bounded by `sys.getswitchinterval()`,
+    5 ms) or when the OS deschedules it, so the gaps stay small. Had `work`
+    held the GIL for its whole call, one gap would last that whole call."""
+    box = {}
 
-    worker = threading.Thread(target=work)
-    spins = 0
+    def run():
+        start = time.perf_counter()
+        try:
+            box["result"] = work()
+        except BaseException as e:  # re-raised in the main thread
+            box["error"] = e
+        box["wall"] = time.perf_counter() - start
+
+    worker = threading.Thread(target=run)
+    last = time.perf_counter()
+    longest = 0.0
     worker.start()
     while worker.is_alive():
-        spins += 1
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
     worker.join()
-    report = result["one"]
-    assert report["total"] == 4 and report["ran"] == 4 and report["skipped"] == 0
-    # Python kept running while the sweep ran: the GIL was released.
-    assert spins > 1000, spins
+    if "error" in box:
+        raise box["error"]
+    return box["result"], box["wall"], longest
+
+
+def assert_releases_the_gil(work, size, min_seconds=0.3):
+    """Probes `work(size)` (see `gil_probe`), doubling `size` until the work
+    lasts `min_seconds`, and asserts that this thread never stalled for a
+    quarter of it. The work must last long enough for a stall to stand out
+    from scheduling noise on a loaded machine (the OS can deschedule this
+    thread for tens of milliseconds): a quarter of 0.3 s is 75 ms, far above
+    the 5 ms switch interval and far below the stall of a GIL held
+    throughout (the whole wall time). Returns the last result and size."""
+    for _ in range(8):
+        result, wall, longest = gil_probe(lambda: work(size))
+        if wall >= min_seconds:
+            break
+        size *= 2
+    assert wall >= min_seconds, f"the work took only {wall:.3f} s"
+    assert longest < 0.25 * wall, f"this thread stalled for {longest:.3f} s of {wall:.3f} s"
+    return result, size
+
+
+def test_simulate_releases_the_gil(wam):
+    def simulate(rounds):
+        return nac.simulate(wam, nac.AdaptiveController(wam, "natural", period=1.0, rounds=rounds))
+
+    # Sized for about 0.5 s on this machine from a five-round run.
+    rounds = max(5, math.ceil(5 * 0.5 / simulate(5)["wall_seconds"]))
+    out, rounds = assert_releases_the_gil(simulate, rounds)
+    assert not out["diverged"] and out["ticks"] == 1000 * rounds
+
+
+def tiny_sweep(tmp_path, draws=2, period=0.5):
+    exp = tmp_path / f"tiny-{draws}-{period}.toml"
+    exp.write_text(SWEEP.replace("draws = 2", f"draws = {draws}").replace("period = 0.5", f"period = {period}"))
+    return exp
+
+
+def test_sweep_is_deterministic(tmp_path, wam_path):
+    root = wam_path.parents[2]
+    exp = tiny_sweep(tmp_path)
+    one = nac.sweep(exp, tmp_path / "a", threads=1, root=root)
+    assert one["total"] == 4 and one["ran"] == 4 and one["skipped"] == 0
     two = nac.sweep(exp, tmp_path / "b", threads=2, batch=1, root=root)
     assert two["ran"] == 4
     a = (tmp_path / "a" / "tiny" / "trials.csv").read_text()
@@ -190,3 +245,18 @@ def test_sweep_is_deterministic_and_releases_the_gil(tmp_path, wam_path):
     # A second run finds everything done.
     again = nac.sweep(exp, tmp_path / "a", root=root)
     assert again["skipped"] == 4 and again["ran"] == 0
+
+
+def test_sweep_releases_the_gil(tmp_path, wam_path):
+    root = wam_path.parents[2]
+
+    # One rayon worker, so that the sweep and this thread each have a core
+    # of a two-core machine; each run in a fresh folder (nothing to resume).
+    def sweep(draws):
+        out = tmp_path / f"out-{draws}"
+        return nac.sweep(tiny_sweep(tmp_path, draws=draws, period=2.0), out, threads=1, root=root)
+
+    # Sized for about 0.5 s on this machine from a four-trial run.
+    draws = max(2, math.ceil(2 * 0.5 / sweep(2)["wall_seconds"]))
+    report, draws = assert_releases_the_gil(sweep, draws)
+    assert report["ran"] == 2 * draws

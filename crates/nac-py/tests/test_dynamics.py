@@ -1,6 +1,9 @@
 """Every dynamics function of nac against the Rust crates' results on the
 WAM, and against identities that do not use those results."""
 
+import re
+import tracemalloc
+
 import numpy as np
 import pytest
 
@@ -78,6 +81,85 @@ def test_inputs_of_other_kinds_are_converted(wam):
     wide = np.zeros(2 * n)
     wide[::2] = q
     np.testing.assert_array_equal(nac.gravity(wam, wide[::2]), want)
+
+
+def peak_rss_rise(f):
+    """How far `f()` raised this process's peak resident memory (Linux: the
+    peak is reset through /proc/self/clear_refs first), or None where that
+    cannot be measured. Unlike `tracemalloc`, this also sees buffers that
+    Rust allocates."""
+    def read(key):
+        with open("/proc/self/status") as status:
+            return int(re.search(rf"^{key}:\s+(\d+) kB", status.read(), re.M).group(1)) * 1024
+
+    try:
+        with open("/proc/self/clear_refs", "w") as clear:
+            clear.write("5")
+        before = read("VmHWM")
+    except OSError:
+        f()
+        return None
+    f()
+    return read("VmHWM") - before
+
+
+def peak_allocation(f):
+    """The most that `f()` allocated at once, by the larger of two measures:
+    the peak traced by `tracemalloc` (NumPy reports its array buffers
+    there) and, where available, the rise of the peak resident memory."""
+    tracemalloc.start()
+    try:
+        rss = peak_rss_rise(f)
+        traced = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return max(traced, rss or 0)
+
+
+def test_c_contiguous_float64_inputs_are_read_without_a_copy(wam):
+    # A 32 MB input (ones, so that its pages are resident) with a NaN in its
+    # last entry: every input is checked for finite entries before its
+    # length, so the error naming that index shows the binding read all of
+    # it. Read in place, that costs next to nothing; a conversion (float32,
+    # a strided view, Fortran order) allocates a float64 copy of the whole
+    # array, and so would any copy of a C-contiguous float64 input.
+    size = 1 << 22
+    nbytes = 8 * size
+
+    def nan_at_end(x):
+        x[-1] = np.nan
+        return x
+
+    def gravity_peak(q):
+        def call():
+            with pytest.raises(ValueError, match=f"`q` holds a non-finite value .* at index {size - 1}"):
+                nac.gravity(wam, q)
+
+        return peak_allocation(call)
+
+    def joint_params_peak(psi):
+        def call():
+            with pytest.raises(ValueError, match="`joint_params` holds a non-finite value"):
+                wam.joint_params = psi
+
+        return peak_allocation(call)
+
+    read_only = nan_at_end(np.ones(size))
+    read_only.flags.writeable = False
+    in_place = {
+        "C-contiguous": gravity_peak(nan_at_end(np.ones(size))),
+        "read-only": gravity_peak(read_only),
+        "C-order matrix": joint_params_peak(nan_at_end(np.ones((size // 3, 3)))),
+    }
+    copied = {
+        "float32": gravity_peak(nan_at_end(np.ones(size, dtype=np.float32))),
+        "strided": gravity_peak(nan_at_end(np.ones(2 * size)[::2])),
+        "Fortran-order matrix": joint_params_peak(np.asfortranarray(nan_at_end(np.ones((size // 3, 3))))),
+    }
+    for kind, peak in in_place.items():
+        assert peak < nbytes // 10, (kind, peak)
+    for kind, peak in copied.items():
+        assert peak >= 0.99 * nbytes, (kind, peak)
 
 
 def test_outputs_do_not_alias_the_work_buffers(wam):

@@ -100,3 +100,14 @@ def test_sweep_errors(tmp_path):
     bad.write_text("name = 3\n")
     with pytest.raises(ValueError, match="bad.toml"):
         nac.sweep(bad, tmp_path / "out")
+
+
+def test_sweep_without_a_current_directory_is_an_os_error(tmp_path, monkeypatch):
+    # With no `root`, the robot path is taken from the current directory;
+    # one that was removed under the process is a file-system error.
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()
+    with pytest.raises(OSError, match="current directory"):
+        nac.sweep(tmp_path / "experiment.toml", tmp_path / "out")
