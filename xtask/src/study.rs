@@ -460,10 +460,10 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         )?;
         timings.push((exp.name.clone(), t));
     }
-    if let Some(exp) = select.bad_prior()? {
-        if let Some(t) = sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)? {
-            timings.push((exp.name.clone(), t));
-        }
+    if let Some(exp) = select.bad_prior()?
+        && let Some(t) = sweep_bad_prior(&exp, &robot, &out, a.threads, a.batch)?
+    {
+        timings.push((exp.name.clone(), t));
     }
     let files = crate::plot::plot_all(&out).map_err(|e| e.to_string())?;
     for f in &files {
