@@ -484,10 +484,11 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         if a.quick { ", --quick" } else { "" }
     );
     println!("sweep times (batch width {width}, {threads} worker threads):");
+    let w = timings.iter().map(|(name, _)| name.len()).chain(["sweeps".len()]).max().unwrap_or(0);
     for (name, t) in &timings {
-        println!("  {name:>8}: {t:7.1} s");
+        println!("  {name:>w$}: {t:7.1} s");
     }
-    println!("  {:>8}: {sweeps:7.1} s", "sweeps");
+    println!("  {:>w$}: {sweeps:7.1} s", "sweeps");
     let path = out.join("summary.md");
     std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("wrote {} ({:.1} s in all)", path.display(), start.elapsed().as_secs_f64());
