@@ -1,9 +1,10 @@
 //! The articulated-body algorithm for `K` trials in lockstep.
 
+use super::axial::AxialJoint;
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
 use super::sincos::sin_cos;
-use super::spatial::{BArticulated, BForce, BMotion, BSe3, base_acceleration};
+use super::spatial::{BArticulated, BForce, BInertia, BMotion, BSe3, base_acceleration};
 use crate::{DynamicsError, JointKind};
 
 /// A set of lanes (bit `l` for lane `l`; batches have at most 64 lanes).
@@ -224,47 +225,80 @@ fn aba_kernel<const K: usize>(
     let n = model.nv();
     data.poses.update(model, q);
     data.failure = [None; K];
+    // Every table cut to the `n` joints once, so that indexing one by a
+    // joint `i < n` in the loops below needs no bounds check (only the
+    // parents' entries are checked).
+    let parent = &model.structure.parents()[..n];
+    let rev = &model.revolute_axis[..n];
+    let axial = &model.axial[..n];
+    let subspaces = &model.subspaces[..n];
+    let inertias = &model.inertias[..n];
+    let rigid_ia = &model.rigid_ia[..n];
+    let armature = &model.armature[..n];
+    let leaf = &model.leaf[..n];
+    let first_child = &model.first_child[..n];
+    let (qd, tau) = (&qd[..n], &tau[..n]);
+    let BatchData { poses, v, c, a, ia, pa, u, d, uu, qdd, failure } = data;
+    let (sc, xp) = poses.cut(n);
+    let (v, c, a, ia, pa) = (&mut v[..n], &mut c[..n], &mut a[..n], &mut ia[..n], &mut pa[..n]);
+    let (u, d, uu, qdd) = (&mut u[..n], &mut d[..n], &mut uu[..n], &mut qdd[..n]);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
-        let v = match model.structure.parent(i) {
-            Some(p) => data.poses.motion_in_child(model, i, &data.v[p]),
+        let vp = match parent[i] {
+            Some(p) => motion_in_child(&axial[i], &sc[i], &xp[i], &v[p]),
             None => BMotion::default(),
         };
-        let (v, c, pa) = velocity_step(model, i, v, qd[i]);
-        data.v[i] = v;
-        data.c[i] = c;
-        data.pa[i] = pa;
+        let (vi, ci, pi) = velocity_step(rev[i], &subspaces[i], &inertias[i], vp, qd[i]);
+        v[i] = vi;
+        c[i] = ci;
+        pa[i] = pi;
     }
     // Pass 2: articulated inertias and bias forces, inwards.
     let mut failed = LaneMask::NONE;
     for i in (0..n).rev() {
-        let ia = if model.leaf[i] { &model.rigid_ia[i] } else { &data.ia[i] };
-        let pa = &data.pa[i];
-        let (u, d, uu) = joint_inertia(model, i, ia, pa, tau[i]);
-        failed = note_failures(&mut data.failure, failed, i, d);
-        if let Some(p) = model.structure.parent(i) {
-            let (moved, pm) = to_parent(model, i, ia, pa, &data.c[i], &u, d, uu, &data.poses);
-            let base = if model.first_child[i] { &model.rigid_ia[p] } else { &data.ia[p] };
-            data.ia[p] = base.add(&moved);
-            data.pa[p] = data.pa[p].add(&pm);
+        let iai = if leaf[i] { &rigid_ia[i] } else { &ia[i] };
+        let pai = &pa[i];
+        let (ui, di, uui) = joint_inertia(rev[i], &subspaces[i], armature[i], iai, pai, tau[i]);
+        failed = note_failures(failure, failed, i, di);
+        if let Some(p) = parent[i] {
+            let (moved, pm) = to_parent(&axial[i], &sc[i], &xp[i], iai, pai, &c[i], &ui, di, uui);
+            let base = if first_child[i] { &rigid_ia[p] } else { &ia[p] };
+            ia[p] = base.add(&moved);
+            pa[p] = pa[p].add(&pm);
         }
-        data.u[i] = u;
-        data.d[i] = d;
-        data.uu[i] = uu;
+        u[i] = ui;
+        d[i] = di;
+        uu[i] = uui;
     }
     // Pass 3: accelerations, outwards.
     let a0 = base_acceleration::<K>(model.structure.gravity());
     for i in 0..n {
-        let ap = match model.structure.parent(i) {
-            Some(p) => &data.a[p],
+        let ap = match parent[i] {
+            Some(p) => &a[p],
             None => &a0,
         };
-        let ap = data.poses.motion_in_child(model, i, ap);
-        let (qdd, a) = acceleration_step(model, i, ap, &data.c[i], &data.u[i], data.uu[i], data.d[i]);
-        data.qdd[i] = qdd;
-        data.a[i] = a;
+        let ap = motion_in_child(&axial[i], &sc[i], &xp[i], ap);
+        let (qddi, ai) = acceleration_step(rev[i], &subspaces[i], ap, &c[i], &u[i], uu[i], d[i]);
+        qdd[i] = qddi;
+        a[i] = ai;
     }
     failed
+}
+
+/// Motion `m` of a body's parent in the body's coordinates
+/// (`Se3::inv_act_motion` of its pose): by the split transform `axial` at
+/// `(sin, cos)` `sc` where the joint has one, else by the pose `x`.
+#[inline(always)]
+pub(super) fn motion_in_child<const K: usize>(
+    axial: &Option<AxialJoint<K>>,
+    sc: &(Lane<K>, Lane<K>),
+    x: &BSe3<K>,
+    m: &BMotion<K>,
+) -> BMotion<K> {
+    match axial {
+        Some(ax) => ax.inv_act_motion(sc, m),
+        None => x.inv_act_motion(m),
+    }
 }
 
 /// Body `i`'s velocity `v = X v_parent + S qd` (given `X v_parent`), its
@@ -272,12 +306,13 @@ fn aba_kernel<const K: usize>(
 /// `p = v x* I v`.
 #[inline(always)]
 fn velocity_step<const K: usize>(
-    model: &BatchModel<K>,
-    i: usize,
+    rev: Option<(usize, f64)>,
+    subspace: &BMotion<K>,
+    inertia: &BInertia<K>,
     v: BMotion<K>,
     qd: Lane<K>,
 ) -> (BMotion<K>, BMotion<K>, BForce<K>) {
-    let (v, c) = match model.revolute_axis[i] {
+    let (v, c) = match rev {
         Some((k, sign)) => {
             let w = qd * Lane::splat(sign);
             let v = BMotion { ang: v.ang.add_to(k, w), lin: v.lin };
@@ -286,34 +321,34 @@ fn velocity_step<const K: usize>(
             (v, c)
         }
         None => {
-            let vj = model.subspaces[i].scale(qd);
+            let vj = subspace.scale(qd);
             let v = v.add(&vj);
             (v, v.cross(&vj))
         }
     };
-    let pa = v.cross_force(&model.inertias[i].apply(&v));
+    let pa = v.cross_force(&inertia.apply(&v));
     (v, c, pa)
 }
 
 /// Joint `i`'s `U = I^A S`, `D = S^T U + Ia` and `u = tau - S^T p^A`.
 #[inline(always)]
 fn joint_inertia<const K: usize>(
-    model: &BatchModel<K>,
-    i: usize,
+    rev: Option<(usize, f64)>,
+    subspace: &BMotion<K>,
+    armature: Lane<K>,
     ia: &BArticulated<K>,
     pa: &BForce<K>,
     tau: Lane<K>,
 ) -> (BForce<K>, Lane<K>, Lane<K>) {
-    match model.revolute_axis[i] {
+    match rev {
         Some((k, sign)) => {
             let sign = Lane::splat(sign);
             let u = BForce { ang: ia.a.column(k).scale(sign), lin: ia.b.row(k).scale(sign) };
-            (u, ia.a.diagonal(k) + model.armature[i], tau - sign * pa.ang.get(k))
+            (u, ia.a.diagonal(k) + armature, tau - sign * pa.ang.get(k))
         }
         None => {
-            let s = &model.subspaces[i];
-            let u = ia.apply(s);
-            (u, s.dot(&u) + model.armature[i], tau - s.dot(pa))
+            let u = ia.apply(subspace);
+            (u, subspace.dot(&u) + armature, tau - subspace.dot(pa))
         }
     }
 }
@@ -323,23 +358,43 @@ fn joint_inertia<const K: usize>(
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn to_parent<const K: usize>(
-    model: &BatchModel<K>,
-    i: usize,
+    axial: &Option<AxialJoint<K>>,
+    sc: &(Lane<K>, Lane<K>),
+    x: &BSe3<K>,
     ia: &BArticulated<K>,
     pa: &BForce<K>,
     c: &BMotion<K>,
     u: &BForce<K>,
     d: Lane<K>,
     uu: Lane<K>,
-    poses: &Poses<K>,
 ) -> (BArticulated<K>, BForce<K>) {
     let ia = ia.sub_outer(u, d);
     let pa = pa.add(&ia.apply(c)).add(&u.scale(uu / d));
-    (poses.articulated_in_parent(model, i, &ia), poses.force_in_parent(model, i, &pa))
+    match axial {
+        Some(ax) => (ax.transform_articulated(sc, &ia), ax.act_force(sc, &pa)),
+        None => (ia.transformed(x), x.act_force(&pa)),
+    }
+}
+
+/// Force `f` on a body in its parent's coordinates (`Se3::act_force` of
+/// its pose): by the split transform `axial` at `(sin, cos)` `sc` where the
+/// joint has one, else by the pose `x`.
+#[inline(always)]
+pub(super) fn force_in_parent<const K: usize>(
+    axial: &Option<AxialJoint<K>>,
+    sc: &(Lane<K>, Lane<K>),
+    x: &BSe3<K>,
+    f: &BForce<K>,
+) -> BForce<K> {
+    match axial {
+        Some(ax) => ax.act_force(sc, f),
+        None => x.act_force(f),
+    }
 }
 
 /// Records the lanes whose joint inertia `d` at joint `i` is not positive
 /// (the first such joint per lane, in the inward pass's order).
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > 0)` is meant: true for NaN
 #[inline(always)]
 fn note_failures<const K: usize>(
     failure: &mut [Option<(usize, f64)>; K],
@@ -347,7 +402,9 @@ fn note_failures<const K: usize>(
     i: usize,
     d: Lane<K>,
 ) -> LaneMask {
-    if d.0.iter().any(|&dl| singular(dl)) {
+    // `!(d > 0)` is `singular(d)` (NaN included), without the short
+    // circuit, so that the test of all lanes is one vector comparison.
+    if d.0.iter().fold(false, |any, &dl| any | !(dl > 0.0)) {
         for l in 0..K {
             let dl = d.0[l];
             if singular(dl) && failure[l].is_none() {
@@ -363,8 +420,8 @@ fn note_failures<const K: usize>(
 /// (given `X a_parent`), and body `i`'s `a = a' + S qdd`.
 #[inline(always)]
 fn acceleration_step<const K: usize>(
-    model: &BatchModel<K>,
-    i: usize,
+    rev: Option<(usize, f64)>,
+    subspace: &BMotion<K>,
     ap: BMotion<K>,
     c: &BMotion<K>,
     u: &BForce<K>,
@@ -373,9 +430,9 @@ fn acceleration_step<const K: usize>(
 ) -> (Lane<K>, BMotion<K>) {
     let a = ap.add(c);
     let qdd = (uu - a.dot(u)) / d;
-    let a = match model.revolute_axis[i] {
+    let a = match rev {
         Some((k, sign)) => BMotion { ang: a.ang.add_to(k, qdd * Lane::splat(sign)), lin: a.lin },
-        None => a.add(&model.subspaces[i].scale(qdd)),
+        None => a.add(&subspace.scale(qdd)),
     };
     (qdd, a)
 }
@@ -402,45 +459,26 @@ impl<const K: usize> Poses<K> {
         self.x_parent.len() == n && self.sc.len() == n
     }
 
+    /// The first `n` entries of both tables: `(sin theta, cos theta)` per
+    /// joint, and the pose per joint (each meaningful where
+    /// [`BatchModel`]'s `axial` entry says).
+    #[inline(always)]
+    pub(super) fn cut(&self, n: usize) -> (&[(Lane<K>, Lane<K>)], &[BSe3<K>]) {
+        (&self.sc[..n], &self.x_parent[..n])
+    }
+
     /// The poses at joint positions `q` ([`placement`] for the joints
     /// without a split transform).
     #[inline(always)]
     pub(super) fn update(&mut self, model: &BatchModel<K>, q: &[Lane<K>]) {
-        for i in 0..model.nv() {
-            match &model.axial[i] {
-                Some(ax) => self.sc[i] = sin_cos(q[i] * Lane::splat(ax.sign)),
-                None => self.x_parent[i] = placement(model, i, q[i]),
+        let n = model.nv();
+        let (axial, q) = (&model.axial[..n], &q[..n]);
+        let (sc, x_parent) = (&mut self.sc[..n], &mut self.x_parent[..n]);
+        for i in 0..n {
+            match &axial[i] {
+                Some(ax) => sc[i] = sin_cos(q[i] * Lane::splat(ax.sign)),
+                None => x_parent[i] = placement(model, i, q[i]),
             }
-        }
-    }
-
-    /// Motion `m` of body `i`'s parent in body `i`'s coordinates
-    /// (`Se3::inv_act_motion` of its pose).
-    #[inline(always)]
-    pub(super) fn motion_in_child(&self, model: &BatchModel<K>, i: usize, m: &BMotion<K>) -> BMotion<K> {
-        match &model.axial[i] {
-            Some(ax) => ax.inv_act_motion(&self.sc[i], m),
-            None => self.x_parent[i].inv_act_motion(m),
-        }
-    }
-
-    /// Force `f` on body `i` in its parent's coordinates (`Se3::act_force`
-    /// of its pose).
-    #[inline(always)]
-    pub(super) fn force_in_parent(&self, model: &BatchModel<K>, i: usize, f: &BForce<K>) -> BForce<K> {
-        match &model.axial[i] {
-            Some(ax) => ax.act_force(&self.sc[i], f),
-            None => self.x_parent[i].act_force(f),
-        }
-    }
-
-    /// Articulated inertia `ia` of body `i` in its parent's coordinates
-    /// (`X^* I X^-1` of its pose).
-    #[inline(always)]
-    fn articulated_in_parent(&self, model: &BatchModel<K>, i: usize, ia: &BArticulated<K>) -> BArticulated<K> {
-        match &model.axial[i] {
-            Some(ax) => ax.transform_articulated(&self.sc[i], ia),
-            None => ia.transformed(&self.x_parent[i]),
         }
     }
 }

@@ -20,7 +20,7 @@
 //! `f_i` from the spatial inertia instead; the two agree to rounding
 //! (tested), and a lane's numbers do not depend on `K` (tested exactly).
 
-use super::aba::{Poses, cross_axis};
+use super::aba::{Poses, cross_axis, force_in_parent, motion_in_child};
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
 use super::spatial::{BForce, BMotion, base_acceleration};
@@ -176,18 +176,25 @@ fn kernel<const K: usize>(
     let n = work.nv();
     work.poses.update(model, q);
     let a0 = base_acceleration::<K>(model.structure.gravity());
+    // Every table cut to the `n` joints once, so that indexing one by a
+    // joint `i < n` below needs no bounds check (as in ABA's kernel).
+    let parent = &model.structure.parents()[..n];
+    let rev = &model.revolute_axis[..n];
+    let axial = &model.axial[..n];
+    let subspaces = &model.subspaces[..n];
+    let (qd, v, a, r) = (&qd[..n], &v[..n], &a[..n], &r[..n]);
+    let SlotineLiBatch { phi, armature, poses, v: vel, w, alpha, rho, f, tau, b } = work;
+    let (sc, xp) = poses.cut(n);
+    let (phi, armature) = (&phi[..n], &armature[..n]);
+    let (vel, w, alpha, rho) = (&mut vel[..n], &mut w[..n], &mut alpha[..n], &mut rho[..n]);
+    let (f, tau, b) = (&mut f[..n], &mut tau[..n], &mut b[..n]);
     for i in 0..n {
-        let x = &work.poses;
-        let (vp, wp, ap, rp) = match model.structure.parent(i) {
-            Some(p) => (
-                x.motion_in_child(model, i, &work.v[p]),
-                x.motion_in_child(model, i, &work.w[p]),
-                x.motion_in_child(model, i, &work.alpha[p]),
-                x.motion_in_child(model, i, &work.rho[p]),
-            ),
-            None => (BMotion::default(), BMotion::default(), x.motion_in_child(model, i, &a0), BMotion::default()),
+        let child = |m: &BMotion<K>| motion_in_child(&axial[i], &sc[i], &xp[i], m);
+        let (vp, wp, ap, rp) = match parent[i] {
+            Some(p) => (child(&vel[p]), child(&w[p]), child(&alpha[p]), child(&rho[p])),
+            None => (BMotion::default(), BMotion::default(), child(&a0), BMotion::default()),
         };
-        let (vi, wi, ai, ri) = match model.revolute_axis[i] {
+        let (vi, wi, ai, ri) = match rev[i] {
             Some((k, sign)) => {
                 let sign = Lane::splat(sign);
                 let vi = add_axis(vp, k, qd[i] * sign);
@@ -200,31 +207,31 @@ fn kernel<const K: usize>(
                 (vi, add_axis(wp, k, wj), ai, add_axis(rp, k, r[i] * sign))
             }
             None => {
-                let s = &model.subspaces[i];
+                let s = &subspaces[i];
                 let vi = vp.add(&s.scale(qd[i]));
                 let wj = s.scale(v[i]);
                 let ai = ap.add(&s.scale(a[i])).add(&vi.cross(&wj));
                 (vi, wp.add(&wj), ai, rp.add(&s.scale(r[i])))
             }
         };
-        work.v[i] = vi;
-        work.w[i] = wi;
-        work.alpha[i] = ai;
-        work.rho[i] = ri;
+        vel[i] = vi;
+        w[i] = wi;
+        alpha[i] = ai;
+        rho[i] = ri;
         let factor = Factor::new(&ai, &vi, &wi);
-        work.f[i] = factor.apply(&work.phi[i]);
-        work.b[i] = factor.transpose_apply(&ri);
+        f[i] = factor.apply(&phi[i]);
+        b[i] = factor.transpose_apply(&ri);
     }
     for i in (0..n).rev() {
-        let f = work.f[i];
-        let sf = match model.revolute_axis[i] {
-            Some((k, sign)) => f.ang.get(k) * Lane::splat(sign),
-            None => model.subspaces[i].dot(&f),
+        let fi = f[i];
+        let sf = match rev[i] {
+            Some((k, sign)) => fi.ang.get(k) * Lane::splat(sign),
+            None => subspaces[i].dot(&fi),
         };
-        work.tau[i] = work.armature[i].mul_add(a[i], sf);
-        if let Some(p) = model.structure.parent(i) {
-            let fp = work.poses.force_in_parent(model, i, &f);
-            work.f[p] = work.f[p].add(&fp);
+        tau[i] = armature[i].mul_add(a[i], sf);
+        if let Some(p) = parent[i] {
+            let fp = force_in_parent(&axial[i], &sc[i], &xp[i], &fi);
+            f[p] = f[p].add(&fp);
         }
     }
 }
