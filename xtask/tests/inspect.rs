@@ -370,7 +370,8 @@ fn inspect_panda_matches_the_file() {
             ("panda_leftfinger", "panda_link7"),
             ("panda_rightfinger", "panda_link7"),
         ],
-        nearly_inconsistent: &[],
+        // docs/robots.md: four links only just consistent.
+        nearly_inconsistent: &["panda_link1", "panda_link2", "panda_link5", "panda_link6"],
         ignored: &["safety_controller"],
     });
 }

@@ -411,11 +411,14 @@ fn joint_parameters_alone_can_be_adapted_with_the_links_known() {
     }
     let ((held, _), (learnt, est)) = (&outcomes[0], &outcomes[1]);
     assert!(learnt < &(0.5 * held), "joints adapted: {learnt} deg in the last round, guess held: {held}");
-    // Every estimate moved up from its 0.01 guess towards the (larger)
-    // truth; slowly, as dtheta/dt scales with theta^2 near a small guess.
+    // Every viscous and Coulomb estimate, and the armature of joints 0-3,
+    // moved up from the 0.01 guess towards its larger true value (slowly:
+    // dtheta/dt scales with theta^2 near a small guess). The wrist's true
+    // armatures are below the guess; theirs are only required positive.
     for j in 0..7 {
-        let p = est.joint_params(j).to_array();
-        assert!(p.iter().all(|&x| x > 0.01), "joint {j}: {p:?} did not grow from the guess");
+        let p = est.joint_params(j);
+        assert!(p.viscous > 0.01 && p.coulomb > 0.01, "joint {j}: {p:?} did not grow from the guess");
+        assert!(p.armature > if j < 4 { 0.01 } else { 0.0 }, "joint {j}: {p:?}");
     }
 }
 

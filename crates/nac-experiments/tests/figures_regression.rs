@@ -143,7 +143,8 @@ fn figures_1_to_3_are_byte_identical_with_every_realistic_plant_feature_set_to_o
         let read = |dir: &str, file: &str| std::fs::read_to_string(base.join(dir).join(&exp.name).join(file)).ok();
         for file in ["rounds.csv", "timeseries.csv"] {
             let (default, off) = (read("default", file), read("off", file));
-            assert!(default.is_some() || file == "timeseries.csv", "{}: no {file}", exp.name);
+            let expected = file != "timeseries.csv" || exp.timeseries_every.is_some();
+            assert_eq!(default.is_some(), expected, "{}: {file} written or not", exp.name);
             assert!(default == off, "{}/{file} changed with the features written out as off", exp.name);
         }
         // `trials.csv` of an experiment with plant settings has the extra

@@ -60,15 +60,26 @@ fn a_prior_equal_to_the_truth_returns_the_truth() {
     // Noiseless data, exciting and poorly exciting: the data term and the
     // divergence are both zero at the truth, so it is the minimiser whether
     // or not the data determine every direction.
+    // `identify` starts Newton at the prior, that is at the answer, so the
+    // iteration is also started 20 % away from it, where it has to find
+    // its way back (through directions the poor data do not excite, by the
+    // divergence alone).
     let truth = wam();
+    let prior = truth_params(&truth);
+    let away = perturbed(&truth, 0.2, 41);
     for samples in [exciting(0.0, 2), poor(0.0, 2)] {
         let data = dataset(&samples);
-        let prior = truth_params(&truth);
         let id = identify(&truth, &data, &prior, &IdentifyOptions::default()).unwrap();
         for (a, b) in id.params.iter().zip(&prior) {
             assert!((a - b).norm() <= 1e-9 * b.norm(), "{a:?} vs {b:?}");
         }
         assert!(id.newton.converged);
+        let stats = Statistics::from_dataset(&data);
+        let r = identify_from_statistics(&stats, &prior, Some(&away), &IdentifyOptions::default()).unwrap();
+        assert!(r.converged && r.iterations >= 2, "{} iterations", r.iterations);
+        for (a, b) in r.params.iter().zip(&prior) {
+            assert!((a - b).norm() <= 1e-7 * b.norm(), "from a perturbed start: {a:?} vs {b:?}");
+        }
     }
 }
 
@@ -218,16 +229,19 @@ fn ten_thousand_samples_identify_within_fifty_newton_steps_in_both_forms() {
     let opts = IdentifyOptions { gamma: 1e-12, ..IdentifyOptions::default() };
     let exact = samples(&truth, sines(7, 0.6, 0.9, 0.0), 0.01, 10_000, 0.0, 3);
     let id = identify(&truth, &dataset(&exact), &prior, &opts).unwrap();
-    assert!(id.newton.converged && id.newton.iterations <= 50, "{:?}", id.newton);
+    // Measured: 3 iterations in each form; the bound is 50.
+    assert!(id.newton.converged && id.newton.iterations <= 10, "{:?}", id.newton);
     assert!(id.fit_relative < 1e-8, "acceleration form: fit {}", id.fit_relative);
     // The filtered form at 1 kHz (10 s), its torques held.
     let s = held(samples(&truth, sines(7, 0.6, 0.9, 0.0), 1e-3, 10_000, 0.0, 3));
     let data = Dataset::new(&truth, &s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
     let (_, rel) = data.fit(&flat(&truth_params(&truth)));
     let id = identify(&truth, &data, &prior, &opts).unwrap();
-    assert!(id.newton.converged && id.newton.iterations <= 50, "{:?}", id.newton);
+    assert!(id.newton.converged && id.newton.iterations <= 10, "{:?}", id.newton);
     assert!(id.fit_relative <= 2.0 * rel, "filtered form: fit {} vs truth {rel}", id.fit_relative);
-    assert!(prediction_error(&id.params, &held_out()) < 1e-3);
+    // Measured 6.6e-7: the filter's residual, not the identification's.
+    let e = prediction_error(&id.params, &held_out());
+    assert!(e < 1e-5, "held-out relative error {e}");
 }
 
 #[test]

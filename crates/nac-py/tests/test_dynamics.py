@@ -2,6 +2,7 @@
 WAM, and against identities that do not use those results."""
 
 import re
+import sys
 import tracemalloc
 
 import numpy as np
@@ -97,6 +98,10 @@ def peak_rss_rise(f):
             clear.write("5")
         before = read("VmHWM")
     except OSError:
+        if sys.platform.startswith("linux"):
+            # Without it a copy made in Rust would go unseen: do not pass
+            # on half a measurement.
+            pytest.skip("cannot reset the peak resident memory (/proc/self/clear_refs)")
         f()
         return None
     f()
