@@ -252,11 +252,12 @@ def test_sweep_releases_the_gil(tmp_path, wam_path):
 
     # One rayon worker, so that the sweep and this thread each have a core
     # of a two-core machine; each run in a fresh folder (nothing to resume).
-    def sweep(draws):
-        out = tmp_path / f"out-{draws}"
+    def sweep(draws, folder=None):
+        out = tmp_path / (folder or f"out-{draws}")
         return nac.sweep(tiny_sweep(tmp_path, draws=draws, period=2.0), out, threads=1, root=root)
 
-    # Sized for about 0.5 s on this machine from a four-trial run.
-    draws = max(2, math.ceil(2 * 0.5 / sweep(2)["wall_seconds"]))
+    # Sized for about 0.5 s on this machine from a four-trial run (in a
+    # folder of its own, so that no probe resumes it).
+    draws = max(2, math.ceil(2 * 0.5 / sweep(2, "sizing")["wall_seconds"]))
     report, draws = assert_releases_the_gil(sweep, draws)
     assert report["ran"] == 2 * draws
