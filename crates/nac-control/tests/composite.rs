@@ -131,21 +131,28 @@ fn lyapunov_function_with_the_composite_term_is_non_increasing() {
     }
 }
 
-#[test]
-fn natural_composite_law_keeps_every_estimate_consistent_at_high_gain() {
-    // The retraction stays in the cone at any gain; the composite term is
-    // only another b.
+/// Runs the composite `law` (gain 1, composite weight `kappa`) for 3 s from
+/// a far guess and asserts that every link's estimate stays consistent at
+/// every tick and ends with a positive margin.
+fn assert_stays_consistent(law: AdaptationLaw, kappa: f64) {
     let truth = wam();
-    let mut c = composite(AdaptationLaw::Natural(NaturalStep::Retraction), 1.0, 5.0, noisy(&truth, 0.4, 9));
+    let mut c = composite(law, 1.0, kappa, noisy(&truth, 0.4, 9));
     let mut ticks = 0;
     run(&mut c, 3000, |c, _, _| {
-        assert!(c.adaptation().all_consistent(), "tick {ticks}");
+        assert!(c.adaptation().all_consistent(), "{} tick {ticks}", law.name());
         ticks += 1;
     });
     assert!(c.adaptation().all_consistent());
     let mut margins = vec![0.0; 7];
     c.adaptation().consistency_margins(&mut margins);
-    assert!(margins.iter().all(|&m| m > 0.0), "{margins:?}");
+    assert!(margins.iter().all(|&m| m > 0.0), "{}: {margins:?}", law.name());
+}
+
+#[test]
+fn natural_composite_law_keeps_every_estimate_consistent_at_high_gain() {
+    // The retraction stays in the cone at any gain; the composite term is
+    // only another b.
+    assert_stays_consistent(AdaptationLaw::Natural(NaturalStep::Retraction), 5.0);
 }
 
 #[test]
@@ -153,16 +160,7 @@ fn natural_composite_euler_step_keeps_every_estimate_consistent_at_the_bad_prior
     // The explicit Euler step is what `bad-prior` and the tick benchmark
     // use: it is not guaranteed to stay in the cone at any gain, so check it
     // at the gains it is used with (gamma = 1, kappa = 1), from a far guess.
-    let truth = wam();
-    let mut c = composite(AdaptationLaw::Natural(NaturalStep::Euler), 1.0, 1.0, noisy(&truth, 0.4, 9));
-    let mut ticks = 0;
-    run(&mut c, 3000, |c, _, _| {
-        assert!(c.adaptation().all_consistent(), "tick {ticks}");
-        ticks += 1;
-    });
-    let mut margins = vec![0.0; 7];
-    c.adaptation().consistency_margins(&mut margins);
-    assert!(margins.iter().all(|&m| m > 0.0), "{margins:?}");
+    assert_stays_consistent(AdaptationLaw::Natural(NaturalStep::Euler), 1.0);
 }
 
 #[test]

@@ -7,6 +7,15 @@ use nac_multibody::Model;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+/// Every law that adapts, with each step of the natural law.
+const ADAPTIVE_LAWS: [AdaptationLaw; 5] = [
+    AdaptationLaw::Euclidean,
+    AdaptationLaw::ConstPullback,
+    AdaptationLaw::Natural(NaturalStep::Euler),
+    AdaptationLaw::Natural(NaturalStep::ExactInverse),
+    AdaptationLaw::Natural(NaturalStep::Retraction),
+];
+
 struct Counting;
 
 thread_local! {
@@ -90,13 +99,7 @@ fn control_ticks_and_plant_steps_do_not_allocate() {
         est_j.set_joint_params(j, p).unwrap();
         truth_j.set_joint_params(j, p).unwrap();
     }
-    for law in [
-        AdaptationLaw::Euclidean,
-        AdaptationLaw::ConstPullback,
-        AdaptationLaw::Natural(NaturalStep::Euler),
-        AdaptationLaw::Natural(NaturalStep::ExactInverse),
-        AdaptationLaw::Natural(NaturalStep::Retraction),
-    ] {
+    for law in ADAPTIVE_LAWS {
         let a = Adaptation::new(law, law.paper_inv_gamma(), &est_j, &links)
             .unwrap()
             .with_joints(&links, JointParamSelection::ALL, &est_j, None)
@@ -220,13 +223,7 @@ fn composite_ticks_and_the_filtered_regressor_do_not_allocate() {
     let q: Vec<f64> = d.q.iter().map(|x| x + 0.01).collect();
     let qd: Vec<f64> = d.qd.iter().map(|x| x - 0.01).collect();
     let qdd = vec![0.0; 7];
-    for law in [
-        AdaptationLaw::Euclidean,
-        AdaptationLaw::ConstPullback,
-        AdaptationLaw::Natural(NaturalStep::Euler),
-        AdaptationLaw::Natural(NaturalStep::ExactInverse),
-        AdaptationLaw::Natural(NaturalStep::Retraction),
-    ] {
+    for law in ADAPTIVE_LAWS {
         let a = Adaptation::new(law, law.paper_inv_gamma(), &est, &links).unwrap();
         let mut c = AdaptiveController::new(ControlLaw::paper(), a, est.clone(), 1e-3)
             .unwrap()

@@ -220,6 +220,15 @@ fn held(mut s: Samples) -> Samples {
     s
 }
 
+/// The filtered-form system of `s` (bandwidth 20 rad/s) on the WAM, and the
+/// true parameters' relative residual in it (the filter's discretisation).
+fn filtered(s: &Samples) -> (Dataset, f64) {
+    let truth = wam();
+    let data = Dataset::new(&truth, s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
+    let (_, rel) = data.fit(&flat(&truth_params(&truth)));
+    (data, rel)
+}
+
 #[test]
 fn ten_thousand_samples_identify_within_fifty_newton_steps_in_both_forms() {
     // The size of the benchmark (`cargo bench -p nac-identify`): 10 000
@@ -233,9 +242,7 @@ fn ten_thousand_samples_identify_within_fifty_newton_steps_in_both_forms() {
     assert!(id.newton.converged && id.newton.iterations <= 10, "{:?}", id.newton);
     assert!(id.fit_relative < 1e-8, "acceleration form: fit {}", id.fit_relative);
     // The filtered form at 1 kHz (10 s), its torques held.
-    let s = held(samples(&truth, sines(7, 0.6, 0.9, 0.0), 1e-3, 10_000, 0.0, 3));
-    let data = Dataset::new(&truth, &s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
-    let (_, rel) = data.fit(&flat(&truth_params(&truth)));
+    let (data, rel) = filtered(&held(samples(&truth, sines(7, 0.6, 0.9, 0.0), 1e-3, 10_000, 0.0, 3)));
     let id = identify(&truth, &data, &prior, &opts).unwrap();
     assert!(id.newton.converged && id.newton.iterations <= 10, "{:?}", id.newton);
     assert!(id.fit_relative <= 2.0 * rel, "filtered form: fit {} vs truth {rel}", id.fit_relative);
@@ -250,9 +257,7 @@ fn filtered_form_identifies_from_held_torques_without_accelerations() {
     // available from RNEA; instead check that the filtered system of the
     // exact data reproduces W Phi = tau_f for the truth to the filter's order.
     let truth = wam();
-    let s = held(samples(&truth, sines(7, 0.5, 0.9, 0.0), 1e-3, 3000, 0.0, 0));
-    let data = Dataset::new(&truth, &s, &ALL, TorqueForm::Filtered { bandwidth: 20.0 }, None, SIGN).unwrap();
-    let (_, rel) = data.fit(&flat(&truth_params(&truth)));
+    let (data, rel) = filtered(&held(samples(&truth, sines(7, 0.5, 0.9, 0.0), 1e-3, 3000, 0.0, 0)));
     assert!(rel < 1e-5, "relative residual of the truth {rel}");
     let prior = perturbed(&truth, 0.3, 21);
     let id = identify(&truth, &data, &prior, &IdentifyOptions { gamma: 1e-12, ..Default::default() }).unwrap();

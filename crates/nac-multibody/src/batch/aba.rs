@@ -370,9 +370,22 @@ fn to_parent<const K: usize>(
 ) -> (BArticulated<K>, BForce<K>) {
     let ia = ia.sub_outer(u, d);
     let pa = pa.add(&ia.apply(c)).add(&u.scale(uu / d));
+    (articulated_in_parent(axial, sc, x, &ia), force_in_parent(axial, sc, x, &pa))
+}
+
+/// Articulated inertia `ia` of a body in its parent's coordinates
+/// (`X^* I X^-1` of its pose): by the split transform `axial` at
+/// `(sin, cos)` `sc` where the joint has one, else by the pose `x`.
+#[inline(always)]
+fn articulated_in_parent<const K: usize>(
+    axial: &Option<AxialJoint<K>>,
+    sc: &(Lane<K>, Lane<K>),
+    x: &BSe3<K>,
+    ia: &BArticulated<K>,
+) -> BArticulated<K> {
     match axial {
-        Some(ax) => (ax.transform_articulated(sc, &ia), ax.act_force(sc, &pa)),
-        None => (ia.transformed(x), x.act_force(&pa)),
+        Some(ax) => ax.transform_articulated(sc, ia),
+        None => ia.transformed(x),
     }
 }
 
