@@ -189,10 +189,18 @@ fn kernel<const K: usize>(
     let (vel, w, alpha, rho) = (&mut vel[..n], &mut w[..n], &mut alpha[..n], &mut rho[..n]);
     let (f, tau, b) = (&mut f[..n], &mut tau[..n], &mut b[..n]);
     for i in 0..n {
-        let child = |m: &BMotion<K>| motion_in_child(&axial[i], &sc[i], &xp[i], m);
+        // Direct calls, not a closure: a closure called four times is left
+        // out of line, compiled without the dispatched instruction set (its
+        // fused multiply-adds became library calls, 6 % of a sweep).
+        let (ax, sci, x) = (&axial[i], &sc[i], &xp[i]);
         let (vp, wp, ap, rp) = match parent[i] {
-            Some(p) => (child(&vel[p]), child(&w[p]), child(&alpha[p]), child(&rho[p])),
-            None => (BMotion::default(), BMotion::default(), child(&a0), BMotion::default()),
+            Some(p) => (
+                motion_in_child(ax, sci, x, &vel[p]),
+                motion_in_child(ax, sci, x, &w[p]),
+                motion_in_child(ax, sci, x, &alpha[p]),
+                motion_in_child(ax, sci, x, &rho[p]),
+            ),
+            None => (BMotion::default(), BMotion::default(), motion_in_child(ax, sci, x, &a0), BMotion::default()),
         };
         let (vi, wi, ai, ri) = match rev[i] {
             Some((k, sign)) => {
