@@ -46,7 +46,8 @@ pub struct BatchData<const K: usize> {
     ia: Vec<BArticulated<K>>,
     pa: Vec<BForce<K>>,
     u: Vec<BForce<K>>,
-    d: Vec<Lane<K>>,
+    /// `1 / D_i`.
+    d_inv: Vec<Lane<K>>,
     uu: Vec<Lane<K>>,
     qdd: Vec<Lane<K>>,
     /// Per lane, the first joint (in the inward pass's order, as the scalar
@@ -66,7 +67,7 @@ impl<const K: usize> BatchData<K> {
             ia: vec![BArticulated::default(); n],
             pa: vec![BForce::default(); n],
             u: vec![BForce::default(); n],
-            d: vec![Lane::splat(0.0); n],
+            d_inv: vec![Lane::splat(0.0); n],
             uu: vec![Lane::splat(0.0); n],
             qdd: vec![Lane::splat(0.0); n],
             failure: [None; K],
@@ -77,7 +78,7 @@ impl<const K: usize> BatchData<K> {
     #[inline(always)]
     fn holds(&self, n: usize) -> bool {
         let lens = [self.v.len(), self.c.len(), self.a.len(), self.ia.len(), self.u.len()];
-        let more = [self.pa.len(), self.d.len(), self.uu.len(), self.qdd.len()];
+        let more = [self.pa.len(), self.d_inv.len(), self.uu.len(), self.qdd.len()];
         self.poses.holds(n) && lens.iter().chain(&more).all(|&len| len == n)
     }
 
@@ -238,10 +239,10 @@ fn aba_kernel<const K: usize>(
     let leaf = &model.leaf[..n];
     let first_child = &model.first_child[..n];
     let (qd, tau) = (&qd[..n], &tau[..n]);
-    let BatchData { poses, v, c, a, ia, pa, u, d, uu, qdd, failure } = data;
+    let BatchData { poses, v, c, a, ia, pa, u, d_inv, uu, qdd, failure } = data;
     let (sc, xp) = poses.cut(n);
     let (v, c, a, ia, pa) = (&mut v[..n], &mut c[..n], &mut a[..n], &mut ia[..n], &mut pa[..n]);
-    let (u, d, uu, qdd) = (&mut u[..n], &mut d[..n], &mut uu[..n], &mut qdd[..n]);
+    let (u, d_inv, uu, qdd) = (&mut u[..n], &mut d_inv[..n], &mut uu[..n], &mut qdd[..n]);
     // Pass 1: velocities, velocity-product accelerations, bias forces.
     for i in 0..n {
         let vp = match parent[i] {
@@ -260,14 +261,15 @@ fn aba_kernel<const K: usize>(
         let pai = &pa[i];
         let (ui, di, uui) = joint_inertia(rev[i], &subspaces[i], armature[i], iai, pai, tau[i]);
         failed = note_failures(failure, failed, i, di);
+        let inv = Lane::splat(1.0) / di;
         if let Some(p) = parent[i] {
-            let (moved, pm) = to_parent(&axial[i], &sc[i], &xp[i], iai, pai, &c[i], &ui, di, uui);
+            let (moved, pm) = to_parent(&axial[i], &sc[i], &xp[i], iai, pai, &c[i], &ui, inv, uui);
             let base = if first_child[i] { &rigid_ia[p] } else { &ia[p] };
             ia[p] = base.add(&moved);
             pa[p] = pa[p].add(&pm);
         }
         u[i] = ui;
-        d[i] = di;
+        d_inv[i] = inv;
         uu[i] = uui;
     }
     // Pass 3: accelerations, outwards.
@@ -278,7 +280,7 @@ fn aba_kernel<const K: usize>(
             None => &a0,
         };
         let ap = motion_in_child(&axial[i], &sc[i], &xp[i], ap);
-        let (qddi, ai) = acceleration_step(rev[i], &subspaces[i], ap, &c[i], &u[i], uu[i], d[i]);
+        let (qddi, ai) = acceleration_step(rev[i], &subspaces[i], ap, &c[i], &u[i], uu[i], d_inv[i]);
         qdd[i] = qddi;
         a[i] = ai;
     }
@@ -354,7 +356,8 @@ fn joint_inertia<const K: usize>(
 }
 
 /// What body `i` adds to its parent, in the parent's coordinates:
-/// `X^* (I^A - U U^T / D) X^-1` and `X^* (p^A + I^a c + U u / D)`.
+/// `X^* (I^A - U U^T / D) X^-1` and `X^* (p^A + I^a c + U u / D)`, given
+/// `1 / D` (one division per joint, shared with the acceleration pass).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn to_parent<const K: usize>(
@@ -365,11 +368,15 @@ fn to_parent<const K: usize>(
     pa: &BForce<K>,
     c: &BMotion<K>,
     u: &BForce<K>,
-    d: Lane<K>,
+    d_inv: Lane<K>,
     uu: Lane<K>,
 ) -> (BArticulated<K>, BForce<K>) {
-    let ia = ia.sub_outer(u, d);
-    let pa = pa.add(&ia.apply(c)).add(&u.scale(uu / d));
+    let ia = ia.sub_outer(u, d_inv);
+    // A joint with a split transform turns about `z`, so its `c = v x S qd`
+    // has no `z` components (`velocity_step`): the products with them,
+    // exact zeros, are left out.
+    let ic = if axial.is_some() { ia.apply_planar(c) } else { ia.apply(c) };
+    let pa = pa.add(&ic).add(&u.scale(uu * d_inv));
     (articulated_in_parent(axial, sc, x, &ia), force_in_parent(axial, sc, x, &pa))
 }
 
@@ -429,7 +436,8 @@ fn note_failures<const K: usize>(
     failed
 }
 
-/// Joint `i`'s acceleration `qdd = (u - U^T a') / D` for `a' = X a_parent + c`
+/// Joint `i`'s acceleration `qdd = (u - U^T a') / D` (times the stored
+/// `1 / D`, so that no division waits on the outward chain) for `a' = X a_parent + c`
 /// (given `X a_parent`), and body `i`'s `a = a' + S qdd`.
 #[inline(always)]
 fn acceleration_step<const K: usize>(
@@ -439,10 +447,10 @@ fn acceleration_step<const K: usize>(
     c: &BMotion<K>,
     u: &BForce<K>,
     uu: Lane<K>,
-    d: Lane<K>,
+    d_inv: Lane<K>,
 ) -> (Lane<K>, BMotion<K>) {
     let a = ap.add(c);
-    let qdd = (uu - a.dot(u)) / d;
+    let qdd = (uu - a.dot(u)) * d_inv;
     let a = match rev {
         Some((k, sign)) => BMotion { ang: a.ang.add_to(k, qdd * Lane::splat(sign)), lin: a.lin },
         None => a.add(&subspace.scale(qdd)),

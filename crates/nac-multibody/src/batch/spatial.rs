@@ -248,10 +248,32 @@ impl<const K: usize> BArticulated<K> {
         }
     }
 
-    /// `I - u u^T / d` (the articulated inertia passed to the parent).
+    /// [`BArticulated::apply`] to a motion whose `z` components are zero
+    /// (read as zero whatever they hold): the same dot products without
+    /// their last term, which adds an exact zero to a finite sum.
     #[inline(always)]
-    pub(crate) fn sub_outer(&self, u: &BForce<K>, d: Lane<K>) -> Self {
-        let inv = Lane::splat(1.0) / d;
+    pub(crate) fn apply_planar(&self, m: &BMotion<K>) -> BForce<K> {
+        // (A function, not a closure: see `BSym::rotated`.)
+        let (w, v) = (&m.ang, &m.lin);
+        let (a, b, c) = (&self.a, &self.b, &self.c);
+        BForce {
+            ang: V3 {
+                x: dot2(a.column(0), w) + dot2(b.row(0), v),
+                y: dot2(a.column(1), w) + dot2(b.row(1), v),
+                z: dot2(a.column(2), w) + dot2(b.row(2), v),
+            },
+            lin: V3 {
+                x: dot2(b.column(0), w) + dot2(c.column(0), v),
+                y: dot2(b.column(1), w) + dot2(c.column(1), v),
+                z: dot2(b.column(2), w) + dot2(c.column(2), v),
+            },
+        }
+    }
+
+    /// `I - u u^T / d` (the articulated inertia passed to the parent),
+    /// given `inv = 1 / d`.
+    #[inline(always)]
+    pub(crate) fn sub_outer(&self, u: &BForce<K>, inv: Lane<K>) -> Self {
         let (un, uf) = (&u.ang, &u.lin);
         let (wn, wf) = (un.scale(inv), uf.scale(inv));
         Self { a: self.a.sub_outer(&wn, un), b: self.b.sub_outer(&wn, uf), c: self.c.sub_outer(&wf, uf) }
@@ -296,6 +318,13 @@ impl<const K: usize> BArticulated<K> {
     pub(crate) fn add(&self, o: &Self) -> Self {
         Self { a: self.a.add(&o.a), b: self.b + o.b, c: self.c.add(&o.c) }
     }
+}
+
+/// `r . x` for an `x` whose `z` is zero: `fma(r_y, x_y, r_x x_x)`, the
+/// first two steps of [`V3::dot`].
+#[inline(always)]
+fn dot2<const K: usize>(r: V3<K>, x: &V3<K>) -> Lane<K> {
+    r.y.mul_add(x.y, r.x * x.x)
 }
 
 /// The base acceleration `[0; -g]` in every lane.
