@@ -32,6 +32,7 @@
 //! The kernel is not the scalar [`crate::aba`] lane by lane: it reads a
 //! revolute joint's column of the articulated inertia instead of
 //! multiplying by `S`, stores the blocks `A` and `C` as symmetric matrices,
+//! multiplies by one reciprocal `1/D` per joint instead of dividing by `D`,
 //! fuses multiply-adds, computes sines and cosines as vectors
 //! ([`sin_cos`], within one or two units in the last place of libm's),
 //! splits the transform across a joint about `z` behind a quarter turn
