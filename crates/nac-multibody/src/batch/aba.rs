@@ -4,7 +4,9 @@ use super::axial::AxialJoint;
 use super::lane::{Lane, M3, V3};
 use super::model::BatchModel;
 use super::sincos::sin_cos;
-use super::spatial::{BArticulated, BForce, BInertia, BMotion, BSe3, base_acceleration};
+use super::spatial::{
+    BArticulated, BForce, BInertia, BMotion, BSe3, base_acceleration, translated_a, translation_of_b, translation_of_c,
+};
 use crate::{DynamicsError, JointKind};
 
 /// A set of lanes (bit `l` for lane `l`; batches have at most 64 lanes).
@@ -263,10 +265,19 @@ fn aba_kernel<const K: usize>(
         failed = note_failures(failure, failed, i, di);
         let inv = Lane::splat(1.0) / di;
         if let Some(p) = parent[i] {
-            let (moved, pm) = to_parent(&axial[i], &sc[i], &xp[i], iai, pai, &c[i], &ui, inv, uui);
-            let base = if first_child[i] { &rigid_ia[p] } else { &ia[p] };
-            ia[p] = base.add(&moved);
-            pa[p] = pa[p].add(&pm);
+            match &axial[i] {
+                Some(ax) => {
+                    let pm = blockwise_bias(ax, &sc[i], iai, pai, &c[i], &ui, inv, uui);
+                    pa[p] = pa[p].add(&pm);
+                    blockwise_to_parent(ax, &sc[i], leaf[i], first_child[i], i, p, ia, rigid_ia, &ui, inv);
+                }
+                _ => {
+                    let (moved, pm) = to_parent(&axial[i], &sc[i], &xp[i], iai, pai, &c[i], &ui, inv, uui);
+                    let base = if first_child[i] { &rigid_ia[p] } else { &ia[p] };
+                    ia[p] = base.add(&moved);
+                    pa[p] = pa[p].add(&pm);
+                }
+            }
         }
         u[i] = ui;
         d_inv[i] = inv;
@@ -378,6 +389,80 @@ fn to_parent<const K: usize>(
     let ic = if axial.is_some() { ia.apply_planar(c) } else { ia.apply(c) };
     let pa = pa.add(&ic).add(&u.scale(uu * d_inv));
     (articulated_in_parent(axial, sc, x, &ia), force_in_parent(axial, sc, x, &pa))
+}
+
+/// The bias force body `i` adds to its parent, `X^* (p^A + I^a c + U u / D)`,
+/// for a joint with a split transform: [`to_parent`]'s operations, with
+/// `I^a`'s entries formed here (and again, block by block, in
+/// [`blockwise_to_parent`]) rather than kept.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn blockwise_bias<const K: usize>(
+    ax: &AxialJoint<K>,
+    sc: &(Lane<K>, Lane<K>),
+    ia: &BArticulated<K>,
+    pa: &BForce<K>,
+    c: &BMotion<K>,
+    u: &BForce<K>,
+    d_inv: Lane<K>,
+    uu: Lane<K>,
+) -> BForce<K> {
+    let projected = ia.sub_outer(u, d_inv);
+    let pa = pa.add(&projected.apply_planar(c)).add(&u.scale(uu * d_inv));
+    ax.act_force(sc, &pa)
+}
+
+/// `ia[p] = base + X^* (I^A - U U^T / D) X^-1` for a joint with a split
+/// transform, block by block: `C`, `B`, `A` one after the other, each
+/// formed from body `i`'s articulated inertia in memory, rotated, turned,
+/// translated (from the blocks before it, [`BArticulated::translated`]'s
+/// terms) and added into the parent's. The compiler fences keep the
+/// blocks' loads and stores in that order, so that few lane vectors are
+/// live at a time: 16 vector registers hold neither the 21 of a whole
+/// inertia nor two blocks with their temporaries, and without the fences
+/// the compiler interleaves the blocks and spills (measured in
+/// docs/benchmarks.md). The fences emit no instruction. The same operations
+/// per entry as [`to_parent`] and `add`, so the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn blockwise_to_parent<const K: usize>(
+    ax: &AxialJoint<K>,
+    sc: &(Lane<K>, Lane<K>),
+    leaf: bool,
+    first_child: bool,
+    i: usize,
+    p: usize,
+    ia: &mut [BArticulated<K>],
+    rigid_ia: &[BArticulated<K>],
+    u: &BForce<K>,
+    d_inv: Lane<K>,
+) {
+    use std::sync::atomic::{Ordering, compiler_fence};
+    let (un, uf) = (&u.ang, &u.lin);
+    let (wn, wf) = (un.scale(d_inv), uf.scale(d_inv));
+    // Parents come before their children, so `p < i`.
+    let (before, from_i) = ia.split_at_mut(i);
+    let own = if leaf { &rigid_ia[i] } else { &from_i[0] };
+    let (dst, rigid) = (&mut before[p], &rigid_ia[p]);
+    compiler_fence(Ordering::SeqCst);
+    let c = ax.transform_sym_block(sc, &own.c.sub_outer(&wf, uf));
+    dst.c = if first_child { rigid.c.add(&c) } else { dst.c.add(&c) };
+    let t = ax.translation();
+    let terms_c = t.map(|t| translation_of_c(t, &c));
+    compiler_fence(Ordering::SeqCst);
+    let mut b = ax.transform_general_block(sc, &own.b.sub_outer(&wn, uf));
+    let terms_b = t.map(|t| translation_of_b(t, &b));
+    if let Some((tc, _)) = &terms_c {
+        b += *tc;
+    }
+    dst.b = if first_child { rigid.b + b } else { dst.b + b };
+    compiler_fence(Ordering::SeqCst);
+    let mut a = ax.transform_sym_block(sc, &own.a.sub_outer(&wn, un));
+    if let (Some((_, tct)), Some(tb)) = (&terms_c, &terms_b) {
+        a = translated_a(&a, tb, tct);
+    }
+    dst.a = if first_child { rigid.a.add(&a) } else { dst.a.add(&a) };
+    compiler_fence(Ordering::SeqCst);
 }
 
 /// Articulated inertia `ia` of a body in its parent's coordinates

@@ -99,6 +99,27 @@ impl<const K: usize> AxialJoint<K> {
         if self.translates { moved.translated(&self.trans) } else { moved }
     }
 
+    /// The `A` or `C` block of [`AxialJoint::transform_articulated`] without
+    /// a translation: `P R_J S R_J^T P^T`.
+    #[inline(always)]
+    pub(crate) fn transform_sym_block(&self, sc: &(Lane<K>, Lane<K>), m: &BSym<K>) -> BSym<K> {
+        BSym::from_full(&self.turn_full(&rotate_sym(&m.full(), sc)))
+    }
+
+    /// The `B` block of [`AxialJoint::transform_articulated`] without a
+    /// translation.
+    #[inline(always)]
+    pub(crate) fn transform_general_block(&self, sc: &(Lane<K>, Lane<K>), m: &M3<K>) -> M3<K> {
+        M3 { m: self.turn_full(&rotate_full(&m.m, sc)) }
+    }
+
+    /// The placement's translation, if it is not zero (then the blocks'
+    /// translations mix them).
+    #[inline(always)]
+    pub(crate) fn translation(&self) -> Option<&V3<K>> {
+        self.translates.then_some(&self.trans)
+    }
+
     /// `P v`: `(v_y, v_z)` becomes `(-v_z, v_y)`, `(-v_y, -v_z)`, `(v_z, -v_y)`
     /// for `n = 1, 2, 3`.
     #[inline(always)]

@@ -296,21 +296,9 @@ impl<const K: usize> BArticulated<K> {
     /// `B' = B + [t] C`, `C' = C`.
     #[inline(always)]
     pub(crate) fn translated(&self, t: &V3<K>) -> Self {
-        let (a, b, c) = (&self.a, &self.b, &self.c);
-        // [t] c, column by column, and [t] b^T, whose column k is t x (row k of b).
-        let tc = M3::from_columns([t.cross(&c.column(0)), t.cross(&c.column(1)), t.cross(&c.column(2))]);
-        let tb = [t.cross(&b.row(0)), t.cross(&b.row(1)), t.cross(&b.row(2))];
-        // Row k of [t] c [t]^T is t x (row k of [t] c).
-        let (r0, r1, r2) = (t.cross(&tc.row(0)), t.cross(&tc.row(1)), t.cross(&tc.row(2)));
-        let a = BSym {
-            xx: a.xx + (tb[0].x + tb[0].x) + r0.x,
-            yy: a.yy + (tb[1].y + tb[1].y) + r1.y,
-            zz: a.zz + (tb[2].z + tb[2].z) + r2.z,
-            xy: a.xy + (tb[1].x + tb[0].y) + r0.y,
-            yz: a.yz + (tb[2].y + tb[1].z) + r1.z,
-            zx: a.zx + (tb[0].z + tb[2].x) + r2.x,
-        };
-        Self { a, b: *b + tc, c: *c }
+        let (tc, tct) = translation_of_c(t, &self.c);
+        let tb = translation_of_b(t, &self.b);
+        Self { a: translated_a(&self.a, &tb, &tct), b: self.b + tc, c: self.c }
     }
 
     /// `self + o`, block by block.
@@ -325,6 +313,38 @@ impl<const K: usize> BArticulated<K> {
 #[inline(always)]
 fn dot2<const K: usize>(r: V3<K>, x: &V3<K>) -> Lane<K> {
     r.y.mul_add(x.y, r.x * x.x)
+}
+
+/// The terms of [`BArticulated::translated`] that come from `C`: `[t] C`,
+/// column by column, and the rows of `[t] C [t]^T` (row `k` is
+/// `t x (row k of [t] C)`).
+#[inline(always)]
+pub(crate) fn translation_of_c<const K: usize>(t: &V3<K>, c: &BSym<K>) -> (M3<K>, [V3<K>; 3]) {
+    let tc = M3::from_columns([t.cross(&c.column(0)), t.cross(&c.column(1)), t.cross(&c.column(2))]);
+    let tct = [t.cross(&tc.row(0)), t.cross(&tc.row(1)), t.cross(&tc.row(2))];
+    (tc, tct)
+}
+
+/// The columns of `[t] B^T` (column `k` is `t x (row k of B)`), for
+/// [`BArticulated::translated`].
+#[inline(always)]
+pub(crate) fn translation_of_b<const K: usize>(t: &V3<K>, b: &M3<K>) -> [V3<K>; 3] {
+    [t.cross(&b.row(0)), t.cross(&b.row(1)), t.cross(&b.row(2))]
+}
+
+/// `A + [t] B^T + B [t]^T + [t] C [t]^T` from the columns `tb` of `[t] B^T`
+/// and the rows `tct` of `[t] C [t]^T`.
+#[inline(always)]
+pub(crate) fn translated_a<const K: usize>(a: &BSym<K>, tb: &[V3<K>; 3], tct: &[V3<K>; 3]) -> BSym<K> {
+    let [r0, r1, r2] = tct;
+    BSym {
+        xx: a.xx + (tb[0].x + tb[0].x) + r0.x,
+        yy: a.yy + (tb[1].y + tb[1].y) + r1.y,
+        zz: a.zz + (tb[2].z + tb[2].z) + r2.z,
+        xy: a.xy + (tb[1].x + tb[0].y) + r0.y,
+        yz: a.yz + (tb[2].y + tb[1].z) + r1.z,
+        zx: a.zx + (tb[0].z + tb[2].x) + r2.x,
+    }
 }
 
 /// The base acceleration `[0; -g]` in every lane.
