@@ -497,14 +497,14 @@ impl Adaptation {
             }
             estimate.set_link_params(s.body, &s.phi);
         }
-        for s in &mut self.links[..stepped] {
-            s.consistent = match law {
-                AdaptationLaw::Euclidean | AdaptationLaw::ConstPullback => {
-                    Cholesky4::is_positive_definite(&pseudo_inertia(&s.phi))
-                }
-                AdaptationLaw::Natural(NaturalStep::ExactInverse) => true,
-                _ => Cholesky4::is_positive_definite(&s.p),
-            };
+        match law {
+            AdaptationLaw::Natural(NaturalStep::ExactInverse) => {
+                self.links[..stepped].iter_mut().for_each(|s| s.consistent = true);
+            }
+            AdaptationLaw::Euclidean | AdaptationLaw::ConstPullback => {
+                test_links(&mut self.links[..stepped], |s| pseudo_inertia(&s.phi));
+            }
+            _ => test_links(&mut self.links[..stepped], |s| s.p),
         }
         result
     }
@@ -617,10 +617,26 @@ impl pulp::WithSimd for NaturalEulerLinks<'_> {
             }
             self.estimate.set_link_params(s.body, &s.phi);
         }
-        for s in &mut self.links[..stepped] {
-            s.consistent = Cholesky4::is_positive_definite(&s.p);
-        }
+        test_links(&mut self.links[..stepped], |s| s.p);
         result
+    }
+}
+
+/// Sets each link's `consistent` flag to whether `matrix(link)` (its
+/// pseudo-inertia) is positive-definite, eight links per
+/// [`Cholesky4::are_positive_definite`] (the same answers as one test per
+/// link; a short group is padded with the identity), so that a 7-DOF arm's
+/// tests are one chain of square roots and divisions, not seven.
+#[inline(always)]
+fn test_links(links: &mut [LinkState], matrix: impl Fn(&LinkState) -> Mat4) {
+    const GROUP: usize = 8;
+    let identity = Mat4::identity();
+    for group in links.chunks_mut(GROUP) {
+        let mats: [Mat4; GROUP] = std::array::from_fn(|k| group.get(k).map_or(identity, &matrix));
+        let ok = Cholesky4::are_positive_definite::<GROUP>(std::array::from_fn(|k| &mats[k]));
+        for (s, ok) in group.iter_mut().zip(ok) {
+            s.consistent = ok;
+        }
     }
 }
 

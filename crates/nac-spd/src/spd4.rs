@@ -29,6 +29,47 @@ impl Cholesky4 {
         Self::factor(a).is_some()
     }
 
+    /// [`Cholesky4::is_positive_definite`] of `N` matrices at once, one
+    /// per lane of the same arithmetic: entry `l` is exactly the test of
+    /// `a[l]` (the same operations in the same order, each correctly
+    /// rounded, so the same pivots). The factorisations' square roots and
+    /// divisions, long chains one after the other, overlap here; the
+    /// adaptation laws test their links eight at a time with it
+    /// (docs/benchmarks.md). A lane
+    /// whose pivot fails goes on with meaningless numbers, which reach no
+    /// other lane.
+    #[inline(always)]
+    pub fn are_positive_definite<const N: usize>(a: [&Mat4; N]) -> [bool; N] {
+        let mut ok = [true; N];
+        let mut l = [[[0.0f64; N]; 4]; 4];
+        for j in 0..4 {
+            let mut d: [f64; N] = std::array::from_fn(|m| a[m][(j, j)]);
+            for k in 0..j {
+                for m in 0..N {
+                    d[m] -= l[j][k][m] * l[j][k][m];
+                }
+            }
+            for m in 0..N {
+                // Not positive, NaN or infinite (the scalar test, without
+                // its short circuit).
+                ok[m] &= !(d[m].is_nan() | (d[m] <= 0.0) | !d[m].is_finite());
+            }
+            let d: [f64; N] = std::array::from_fn(|m| d[m].sqrt());
+            let inv: [f64; N] = std::array::from_fn(|m| 1.0 / d[m]);
+            l[j][j] = d;
+            for i in (j + 1)..4 {
+                let mut s: [f64; N] = std::array::from_fn(|m| a[m][(i, j)]);
+                for k in 0..j {
+                    for m in 0..N {
+                        s[m] -= l[i][k][m] * l[j][k][m];
+                    }
+                }
+                l[i][j] = std::array::from_fn(|m| s[m] * inv[m]);
+            }
+        }
+        ok
+    }
+
     /// The factor `L` of [`Cholesky4::new`].
     #[inline(always)]
     fn factor(a: &Mat4) -> Option<Mat4> {
@@ -270,6 +311,41 @@ pub(crate) mod tests {
             let m = Mat4::from_row_slice(&a);
             m + m.transpose()
         })
+    }
+
+    #[test]
+    fn four_tests_at_once_are_the_single_tests() {
+        let spd = Mat4::new(4.0, 1.0, 0.5, 0.2, 1.0, 3.0, 0.3, 0.1, 0.5, 0.3, 2.0, 0.4, 0.2, 0.1, 0.4, 1.0);
+        // Indefinite, semidefinite (a zero pivot), with a NaN, with an infinity,
+        // a tiny positive scale, and one that fails only at the last pivot.
+        let indefinite = Mat4::from_diagonal(&nalgebra::Vector4::new(1.0, -1.0, 1.0, 1.0));
+        let semi = Mat4::from_diagonal(&nalgebra::Vector4::new(1.0, 1.0, 0.0, 1.0));
+        let mut nan = spd;
+        nan[(2, 1)] = f64::NAN;
+        let mut inf = spd;
+        inf[(3, 3)] = f64::INFINITY;
+        let tiny = spd * 1e-300;
+        let mut last = spd;
+        last[(3, 3)] = 0.0;
+        let cases = [spd, indefinite, semi, nan, inf, tiny, last, Mat4::identity()];
+        for a in &cases {
+            for b in &cases {
+                let four = [a, b, b, a];
+                let got = Cholesky4::are_positive_definite(four);
+                let want = four.map(Cholesky4::is_positive_definite);
+                assert_eq!(got, want);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn four_tests_at_once_agree_on_random_symmetric_matrices(
+            a in sym4(), b in spd4(), c in sym4(), d in spd4()
+        ) {
+            let four = [&a, &b, &c, &d];
+            prop_assert_eq!(Cholesky4::are_positive_definite(four), four.map(Cholesky4::is_positive_definite));
+        }
     }
 
     proptest! {
