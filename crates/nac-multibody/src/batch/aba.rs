@@ -369,6 +369,11 @@ fn joint_inertia<const K: usize>(
 /// What body `i` adds to its parent, in the parent's coordinates:
 /// `X^* (I^A - U U^T / D) X^-1` and `X^* (p^A + I^a c + U u / D)`, given
 /// `1 / D` (one division per joint, shared with the acceleration pass).
+/// The inward pass calls it for joints without a split transform only
+/// (the others go block by block, [`blockwise_to_parent`]); it still takes
+/// either kind, since narrowing it to the general transform made the
+/// compiler lay the kernel out about 1-2 % slower (2M `kernel_loop aba4`
+/// calls, interleaved runs).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn to_parent<const K: usize>(

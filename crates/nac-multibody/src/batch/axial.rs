@@ -88,26 +88,29 @@ impl<const K: usize> AxialJoint<K> {
         BForce { ang, lin }
     }
 
-    /// `X^* I X^-1` for the pose `X_p X_J`: each block rotated by `R_J`,
-    /// turned by `P`, then [`BArticulated::translated`] by `t`.
+    /// `X^* I X^-1` for the pose `X_p X_J`: each block rotated by `R_J` and
+    /// turned by `P` ([`AxialJoint::transform_sym_block`],
+    /// [`AxialJoint::transform_general_block`]), then
+    /// [`BArticulated::translated`] by `t`. (ABA's inward pass composes the
+    /// same pieces block by block.)
     #[inline(always)]
     pub(crate) fn transform_articulated(&self, sc: &(Lane<K>, Lane<K>), ia: &BArticulated<K>) -> BArticulated<K> {
-        let a = self.turn_full(&rotate_sym(&ia.a.full(), sc));
-        let b = self.turn_full(&rotate_full(&ia.b.m, sc));
-        let c = self.turn_full(&rotate_sym(&ia.c.full(), sc));
-        let moved = BArticulated { a: BSym::from_full(&a), b: M3 { m: b }, c: BSym::from_full(&c) };
+        let moved = BArticulated {
+            a: self.transform_sym_block(sc, &ia.a),
+            b: self.transform_general_block(sc, &ia.b),
+            c: self.transform_sym_block(sc, &ia.c),
+        };
         if self.translates { moved.translated(&self.trans) } else { moved }
     }
 
-    /// The `A` or `C` block of [`AxialJoint::transform_articulated`] without
-    /// a translation: `P R_J S R_J^T P^T`.
+    /// A symmetric block (`A` or `C`) of an articulated inertia rotated and
+    /// turned: `P R_J S R_J^T P^T`.
     #[inline(always)]
     pub(crate) fn transform_sym_block(&self, sc: &(Lane<K>, Lane<K>), m: &BSym<K>) -> BSym<K> {
         BSym::from_full(&self.turn_full(&rotate_sym(&m.full(), sc)))
     }
 
-    /// The `B` block of [`AxialJoint::transform_articulated`] without a
-    /// translation.
+    /// The `B` block of an articulated inertia rotated and turned.
     #[inline(always)]
     pub(crate) fn transform_general_block(&self, sc: &(Lane<K>, Lane<K>), m: &M3<K>) -> M3<K> {
         M3 { m: self.turn_full(&rotate_full(&m.m, sc)) }
