@@ -21,6 +21,7 @@ use crate::simulate::{Episode, SimConfig, SimOutcome, TickStart, substeps};
 use crate::trajectory::Reference;
 use nac_multibody::DynamicsError;
 use nac_multibody::batch::{BatchData, BatchModel, Lane, LaneMask, SlotineLiBatch, aba_batch};
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// The true robots of `K` trials: one mechanism, each lane with its own
@@ -94,16 +95,47 @@ impl<const K: usize> BatchPlant<K> {
             errors: std::array::from_fn(|_| None),
         };
         for (l, p) in plants.iter().enumerate() {
-            out.friction[l] = *p.friction();
-            out.has_friction[l] = p.has_friction();
-            for j in 0..n {
-                let jp = p.model().joint_params(j);
-                out.fv[j].0[l] = jp.viscous;
-                out.fc[j].0[l] = jp.coulomb;
-            }
-            out.set_state(l, p.q(), p.qd());
+            out.load_joints_and_state(l, p);
         }
         Ok(out)
+    }
+
+    /// Puts `plant` into lane `l` in place of what it held: its inertial
+    /// and joint parameters, friction law and state (the torque is zero
+    /// until [`BatchPlant::set_torque`]). So a batch can take trial after
+    /// trial without allocating; the lane then steps as `plant` would.
+    ///
+    /// # Errors
+    /// [`ControlError::Batch`] for a lane past `K` or a plant of another
+    /// structure, [`ControlError::InvalidSetting`] for another integrator
+    /// (the lane is then unchanged).
+    pub fn load(&mut self, l: usize, plant: &Plant) -> Result<(), ControlError> {
+        if plant.integrator() != self.integrator {
+            return Err(ControlError::InvalidSetting {
+                what: "integrator of a batch lane",
+                value: l as f64,
+                why: "every lane of a batch uses the batch's integrator",
+            });
+        }
+        self.model.set_lane(l, plant.model())?;
+        self.load_joints_and_state(l, plant);
+        self.errors[l] = None;
+        for t in &mut self.tau {
+            t.0[l] = 0.0;
+        }
+        Ok(())
+    }
+
+    /// Lane `l`'s friction law, joint friction parameters and state from `p`.
+    fn load_joints_and_state(&mut self, l: usize, p: &Plant) {
+        self.friction[l] = *p.friction();
+        self.has_friction[l] = p.has_friction();
+        for j in 0..self.nv() {
+            let jp = p.model().joint_params(j);
+            self.fv[j].0[l] = jp.viscous;
+            self.fc[j].0[l] = jp.coulomb;
+        }
+        self.set_state(l, p.q(), p.qd());
     }
 
     /// Lanes in use (the number of plants given to [`BatchPlant::new`]).
@@ -281,39 +313,58 @@ impl<const K: usize> pulp::WithSimd for SemiImplicitEuler<'_, K> {
     }
 }
 
+/// One closed loop to simulate, owned: what [`simulate`](crate::simulate)
+/// takes by reference.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    /// The true robot.
+    pub plant: Plant,
+    /// The controller with its estimate.
+    pub controller: AdaptiveController,
+    /// The reference to track.
+    pub reference: Reference,
+    /// Rates, integrator, realism and recording.
+    pub config: SimConfig,
+}
+
+/// A closed loop run to its end by [`simulate_stream`]: its outcome, and
+/// its plant and controller as the run left them (as after
+/// [`simulate`](crate::simulate)).
+#[derive(Debug)]
+pub struct FinishedLoop {
+    /// The outcome, number for number what `simulate` gives the loop.
+    pub outcome: SimOutcome,
+    /// The plant at the run's last state.
+    pub plant: Plant,
+    /// The controller with its final estimate.
+    pub controller: AdaptiveController,
+}
+
 /// Runs the closed loops of up to `K` trials together: trial `l` is
 /// `plants[l]`, `controllers[l]`, `references[l]` and `configs[l]`, exactly
 /// as [`simulate`](crate::simulate) would run it alone, and its outcome is
 /// identical to that of `simulate` (every number, bit for bit).
 ///
-/// At each control tick every running trial's own control-tick code runs
-/// on its lane's state (checks, measurement, the controller's errors and
-/// reference signals), then the Slotine-Li torques and adaptation signals
-/// of all lanes in one batched call, then the rest of each tick
-/// (adaptation, delay, saturation, metrics); then the batched plant takes
-/// the plant steps of all lanes at once. A trial that diverges, fails or
-/// reaches the end of its reference drops out (its lane is frozen) while the
-/// others go on. Afterwards each `plants[l]` holds its trial's last state,
-/// as after `simulate`.
-///
-/// The trials may differ in their true parameters, controllers, references,
+/// This is [`simulate_stream`] over a fixed set of trials, after checking
+/// that they can share one batch: see there for how a batch steps. The
+/// trials may differ in their true parameters, controllers, references,
 /// sensing, delay, torque limits and divergence bound, but must share the
 /// robot's structure, the integrator and the plant and control rates.
-/// Each outcome's `wall_seconds` is the batch's wall time divided by the
-/// number of trials.
+/// Afterwards each `plants[l]` holds its trial's last state and each
+/// `controllers[l]` its final estimate, as after `simulate`.
 ///
 /// # Errors
-/// As [`simulate`](crate::simulate) for any trial's settings;
-/// [`ControlError::Batch`] or [`ControlError::InvalidSetting`] if the trials
-/// cannot share a batch (more than `K`, none, another structure, another
-/// integrator or rate) or the slices' lengths differ.
+/// As [`simulate`](crate::simulate) for any trial's settings (the first
+/// failing trial's error); [`ControlError::Batch`] or
+/// [`ControlError::InvalidSetting`] if the trials cannot share a batch
+/// (more than `K`, none, another structure, another integrator or rate) or
+/// the slices' lengths differ.
 pub fn simulate_batch<const K: usize>(
     plants: &mut [Plant],
     controllers: &mut [AdaptiveController],
     references: &[Reference],
     configs: &[SimConfig],
 ) -> Result<Vec<SimOutcome>, ControlError> {
-    let start = Instant::now();
     let lanes = plants.len();
     if controllers.len() != lanes || references.len() != lanes || configs.len() != lanes {
         return Err(ControlError::InvalidSetting {
@@ -335,110 +386,282 @@ pub fn simulate_batch<const K: usize>(
             });
         }
     }
-    let mut runs = Vec::with_capacity(lanes);
-    for l in 0..lanes {
-        runs.push(Episode::new(&mut plants[l], &controllers[l], &references[l], &configs[l])?);
+    // The same checks of structure and integrator as the stream's first batch.
+    BatchPlant::<K>::new(&plants.iter().collect::<Vec<_>>())?;
+    let mut pending = (0..lanes).map(|l| {
+        let (plant, controller) = (plants[l].clone(), controllers[l].clone());
+        (l, ClosedLoop { plant, controller, reference: references[l].clone(), config: configs[l].clone() })
+    });
+    let mut finished: Vec<Option<Result<FinishedLoop, ControlError>>> = (0..lanes).map(|_| None).collect();
+    stream::<K>(&mut || pending.next(), &mut |l, result| finished[l] = Some(result));
+    let mut outcomes = Vec::with_capacity(lanes);
+    for (l, result) in finished.into_iter().enumerate() {
+        let f = result.expect("every loop given to the stream comes back")?;
+        plants[l] = f.plant;
+        controllers[l] = f.controller;
+        outcomes.push(f.outcome);
     }
-    let refs: Vec<&Plant> = plants.iter().collect();
-    let mut batch = BatchPlant::<K>::new(&refs)?;
-    let (substeps, dt_plant) = rates;
-    let n = batch.nv();
-    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    let mut running: Vec<bool> = vec![true; lanes];
-    for l in lanes..K {
-        batch.freeze(l);
+    Ok(outcomes)
+}
+
+/// Runs every closed loop `next` hands out, `width` at a time in the lanes
+/// of one batched plant (`width` one of [`LANE_WIDTHS`]), and hands each
+/// one back to `done` with the tag it came with as soon as it ends. A lane
+/// whose loop ends (completed, diverged, failed) takes the next loop at the
+/// next control tick, so the lanes stay busy until `next` runs dry, however
+/// unequal the loops' lengths.
+///
+/// At each control tick every loop's own control-tick code runs on its
+/// lane's state (checks, measurement, the controller's errors and
+/// reference signals), then the Slotine-Li torques and adaptation signals
+/// of all lanes in one batched call, then the rest of each tick
+/// (adaptation, delay, saturation, metrics); then the batched plant takes
+/// the plant steps of all lanes at once. Each loop's outcome is identical,
+/// bit for bit, to what [`simulate`](crate::simulate) gives it alone,
+/// whatever the width and whatever the other lanes hold.
+///
+/// The first loop that starts fixes the batch's robot structure, rates and
+/// integrator; a later loop that does not share them runs on the scalar
+/// plant ([`simulate`](crate::simulate)) when it comes, so every loop is
+/// run. An error of a loop's settings (as `simulate` would return it) is
+/// handed to `done` in its place. Each outcome's `wall_seconds` is the time
+/// its lane held it divided by the width.
+///
+/// `next` and `done` are called between control ticks, once per loop;
+/// everything that runs per tick is compiled here, in this crate.
+///
+/// # Errors
+/// [`ControlError::InvalidSetting`] for a width that is not one of
+/// [`LANE_WIDTHS`] (then no loop is taken).
+pub fn simulate_stream(
+    width: usize,
+    next: &mut dyn FnMut() -> Option<(usize, ClosedLoop)>,
+    done: &mut dyn FnMut(usize, Result<FinishedLoop, ControlError>),
+) -> Result<(), ControlError> {
+    match width {
+        4 => stream::<4>(next, done),
+        8 => stream::<8>(next, done),
+        other => return Err(unsupported_width(other)),
     }
-    let max_ticks = runs.iter().map(|r| r.ticks).max().unwrap_or(0);
-    let mut slotine = ControllerBatch::<K>::new(controllers)?;
-    let mut ticks: Vec<Option<(TickStart, LaneTick)>> = (0..lanes).map(|_| None).collect();
-    for k in 0..max_ticks {
-        // Each running trial's tick up to its controller's Slotine-Li
-        // torque, which is left to one batched call for all of them.
-        for l in 0..lanes {
-            ticks[l] = None;
-            if !running[l] {
-                continue;
+    Ok(())
+}
+
+/// The loop in lane `l` of a stream, with its run so far.
+struct Occupant {
+    tag: usize,
+    plant: Plant,
+    controller: AdaptiveController,
+    run: Episode<'static>,
+    /// The control tick to run next.
+    k: usize,
+    since: Instant,
+}
+
+/// The batch of a stream: the plant, the controllers' Slotine-Li kernel,
+/// the rates, and the loop in each lane.
+struct Lanes<const K: usize> {
+    plant: BatchPlant<K>,
+    slotine: ControllerBatch<K>,
+    rates: (usize, f64),
+    occupants: [Option<Occupant>; K],
+}
+
+impl<const K: usize> Lanes<K> {
+    /// The batch shaped by `first` (its structure, rates and integrator).
+    fn new(first: &ClosedLoop) -> Result<Self, ControlError> {
+        let mut plant = BatchPlant::<K>::new(&[&first.plant])?;
+        for l in 0..K {
+            plant.freeze(l);
+        }
+        Ok(Self {
+            plant,
+            slotine: ControllerBatch::new(&first.controller)?,
+            rates: substeps(&first.config)?,
+            occupants: std::array::from_fn(|_| None),
+        })
+    }
+
+    /// Whether `lp` can take a lane of this batch.
+    fn fits(&self, lp: &ClosedLoop) -> bool {
+        substeps(&lp.config).is_ok_and(|r| r == self.rates)
+            && lp.config.integrator == self.plant.integrator()
+            && lp.plant.integrator() == self.plant.integrator()
+            && self.plant.model.fits(lp.plant.model())
+    }
+
+    /// Starts `lp` in the empty lane `l`, or, if it cannot start there,
+    /// runs it on the scalar plant or reports its error. Returns whether the
+    /// lane is now taken.
+    fn admit(
+        &mut self,
+        l: usize,
+        tag: usize,
+        lp: ClosedLoop,
+        done: &mut dyn FnMut(usize, Result<FinishedLoop, ControlError>),
+    ) -> bool {
+        if !self.fits(&lp) {
+            done(tag, run_alone(lp));
+            return false;
+        }
+        let ClosedLoop { mut plant, controller, reference, config } = lp;
+        let run = match Episode::new(&mut plant, &controller, Cow::Owned(reference), Cow::Owned(config)) {
+            Ok(run) => run,
+            Err(e) => {
+                done(tag, Err(e));
+                return false;
             }
-            // The plant holds the lane's state, as `simulate`'s does at
-            // this point (also when the reference has ended).
-            batch.state(l, &mut q, &mut qd);
-            plants[l].set_state(&q, &qd);
-            let start = if k < runs[l].ticks { runs[l].tick_begin(k, &mut plants[l], &controllers[l]) } else { None };
-            let Some(start) = start else {
-                running[l] = false;
-                batch.freeze(l);
-                continue;
-            };
-            let (mq, mqd) = runs[l].measured(&plants[l]);
-            let (qdd, desired) = runs[l].controller_inputs();
-            let lane = match controllers[l].begin(mq, mqd, qdd, desired) {
-                Err(e) => LaneTick::Failed(Box::new(e)),
-                Ok(false) => LaneTick::Computed,
-                Ok(true) if slotine.fits[l] => {
-                    slotine.load(l, &controllers[l], mq, mqd);
-                    LaneTick::Batched
+        };
+        self.plant.load(l, &plant).expect("a loop that fits has the batch's structure");
+        self.slotine.fits[l] = self.slotine.model.fits(controller.estimate());
+        self.occupants[l] = Some(Occupant { tag, plant, controller, run, k: 0, since: Instant::now() });
+        true
+    }
+
+    /// Lane `l`'s loop has ended: hands it to `done` and frees the lane.
+    fn release(&mut self, l: usize, done: &mut dyn FnMut(usize, Result<FinishedLoop, ControlError>)) {
+        let Some(Occupant { tag, plant, controller, run, since, .. }) = self.occupants[l].take() else {
+            return;
+        };
+        self.plant.freeze(l);
+        let outcome = run.finish(&plant, &controller, since.elapsed().as_secs_f64() / K as f64);
+        done(tag, Ok(FinishedLoop { outcome, plant, controller }));
+    }
+}
+
+/// `lp` on the scalar plant.
+fn run_alone(mut lp: ClosedLoop) -> Result<FinishedLoop, ControlError> {
+    let outcome = crate::simulate(&mut lp.plant, &mut lp.controller, &lp.reference, &lp.config)?;
+    Ok(FinishedLoop { outcome, plant: lp.plant, controller: lp.controller })
+}
+
+/// [`simulate_stream`] at width `K`.
+fn stream<const K: usize>(
+    next: &mut dyn FnMut() -> Option<(usize, ClosedLoop)>,
+    done: &mut dyn FnMut(usize, Result<FinishedLoop, ControlError>),
+) {
+    // The first loop that can shape a batch does; before it (and all of
+    // them, should none be able to), loops run alone.
+    let mut batch = loop {
+        let Some((tag, lp)) = next() else {
+            return;
+        };
+        match Lanes::<K>::new(&lp) {
+            Ok(mut b) => {
+                b.admit(0, tag, lp, done);
+                break b;
+            }
+            Err(_) => done(tag, run_alone(lp)),
+        }
+    };
+    let n = batch.plant.nv();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut ticks: [Option<(TickStart, LaneTick)>; K] = std::array::from_fn(|_| None);
+    let mut exhausted = false;
+    loop {
+        // Each lane's tick up to its controller's Slotine-Li torque, which
+        // is left to one batched call for all of them; an empty lane takes
+        // the next loop first, a lane whose loop ends here the one after.
+        for l in 0..K {
+            ticks[l] = None;
+            loop {
+                if batch.occupants[l].is_none() {
+                    match if exhausted { None } else { next() } {
+                        Some((tag, lp)) => {
+                            batch.admit(l, tag, lp, done);
+                            continue;
+                        }
+                        None => {
+                            exhausted = true;
+                            break;
+                        }
+                    }
                 }
-                Ok(true) => LaneTick::Own,
-            };
-            ticks[l] = Some((start, lane));
+                let o = batch.occupants[l].as_mut().expect("the lane is taken");
+                // The plant holds the lane's state, as `simulate`'s does at
+                // this point (also when the reference has ended).
+                batch.plant.state(l, &mut q, &mut qd);
+                o.plant.set_state(&q, &qd);
+                let start = if o.k < o.run.ticks { o.run.tick_begin(o.k, &mut o.plant, &o.controller) } else { None };
+                let Some(start) = start else {
+                    batch.release(l, done);
+                    continue;
+                };
+                let (mq, mqd) = o.run.measured(&o.plant);
+                let (qdd, desired) = o.run.controller_inputs();
+                let lane = match o.controller.begin(mq, mqd, qdd, desired) {
+                    Err(e) => LaneTick::Failed(Box::new(e)),
+                    Ok(false) => LaneTick::Computed,
+                    Ok(true) if batch.slotine.fits[l] => {
+                        batch.slotine.load(l, &o.controller, mq, mqd);
+                        LaneTick::Batched
+                    }
+                    Ok(true) => LaneTick::Own,
+                };
+                ticks[l] = Some((start, lane));
+                break;
+            }
+        }
+        if batch.occupants.iter().all(Option::is_none) {
+            return;
         }
         if ticks.iter().flatten().any(|(_, lane)| matches!(lane, LaneTick::Batched)) {
-            slotine.compute()?;
+            batch.slotine.compute();
         }
         // The rest of each tick.
-        for l in 0..lanes {
+        for l in 0..K {
             let Some((start, lane)) = ticks[l].take() else {
                 continue;
             };
-            let (mq, mqd) = runs[l].measured(&plants[l]);
-            let c = &mut controllers[l];
+            let o = batch.occupants[l].as_mut().expect("a lane that ticked is taken");
+            let (mq, mqd) = o.run.measured(&o.plant);
+            let c = &mut o.controller;
             let outcome = match lane {
                 LaneTick::Failed(e) => Err(*e),
                 LaneTick::Computed => c.complete(mq, mqd),
                 LaneTick::Own => c.run_slotine_li(mq, mqd).and_then(|()| c.complete(mq, mqd)),
                 LaneTick::Batched => {
-                    slotine.store(l, c);
+                    batch.slotine.store(l, c);
                     c.complete(mq, mqd)
                 }
             };
-            if runs[l].tick_end(k, &mut plants[l], start, outcome) {
-                batch.set_torque(l, &runs[l].held);
+            if o.run.tick_end(o.k, &mut o.plant, start, outcome) {
+                batch.plant.set_torque(l, &o.run.held);
             } else {
-                running[l] = false;
-                batch.freeze(l);
+                batch.release(l, done);
             }
         }
-        if !running.iter().any(|&r| r) {
-            break;
-        }
+        let (substeps, dt_plant) = batch.rates;
         for _ in 0..substeps {
-            let failed = batch.step(dt_plant);
+            let failed = batch.plant.step(dt_plant);
             if failed.is_empty() {
                 continue;
             }
-            for l in 0..lanes {
-                if running[l] && failed.contains(l) {
-                    let e = batch.lane_error(l).cloned().expect("a failed lane has its error");
-                    // The state the failing step started from, as a scalar plant keeps it.
-                    batch.state(l, &mut q, &mut qd);
-                    plants[l].set_state(&q, &qd);
-                    runs[l].plant_failed(k, &e, &plants[l]);
-                    running[l] = false;
-                }
-            }
-            for l in 0..lanes {
-                if !running[l] {
-                    batch.freeze(l);
-                }
+            for l in 0..K {
+                let Some(o) = batch.occupants[l].as_mut().filter(|_| failed.contains(l)) else {
+                    continue;
+                };
+                let e = batch.plant.lane_error(l).cloned().expect("a failed lane has its error");
+                // The state the failing step started from, as a scalar plant keeps it.
+                batch.plant.state(l, &mut q, &mut qd);
+                o.plant.set_state(&q, &qd);
+                o.run.plant_failed(o.k, &e, &o.plant);
+                batch.release(l, done);
             }
         }
+        for o in batch.occupants.iter_mut().flatten() {
+            o.k += 1;
+        }
     }
-    for l in (0..lanes).filter(|&l| running[l]) {
-        batch.state(l, &mut q, &mut qd);
-        plants[l].set_state(&q, &qd);
+}
+
+/// The error for a width [`simulate_lanes`] and [`simulate_stream`] are
+/// not compiled for.
+fn unsupported_width(width: usize) -> ControlError {
+    ControlError::InvalidSetting {
+        what: "batch width",
+        value: width as f64,
+        why: "the batched simulator is compiled for the widths in LANE_WIDTHS (4 and 8); simulate_batch takes any",
     }
-    let wall = start.elapsed().as_secs_f64() / lanes as f64;
-    Ok(runs.into_iter().enumerate().map(|(l, run)| run.finish(&plants[l], &controllers[l], wall)).collect())
 }
 
 /// The batch widths [`simulate_lanes`] is compiled for: 4 (one AVX2
@@ -469,11 +692,7 @@ pub fn simulate_lanes(
     match width {
         4 => simulate_batch::<4>(plants, controllers, references, configs),
         8 => simulate_batch::<8>(plants, controllers, references, configs),
-        other => Err(ControlError::InvalidSetting {
-            what: "batch width",
-            value: other as f64,
-            why: "simulate_lanes is compiled for the widths in LANE_WIDTHS (4 and 8); simulate_batch takes any",
-        }),
+        other => Err(unsupported_width(other)),
     }
 }
 
@@ -498,21 +717,21 @@ enum LaneTick {
 struct ControllerBatch<const K: usize> {
     model: BatchModel<K>,
     work: SlotineLiBatch<K>,
-    /// Whether controller `l`'s estimate has the batch's structure.
-    fits: Vec<bool>,
+    /// Whether lane `l`'s controller's estimate has the batch's structure.
+    fits: [bool; K],
     /// `q`, `qd`, `v`, `a`, `r` as lane vectors.
     inputs: [Vec<Lane<K>>; 5],
 }
 
 impl<const K: usize> ControllerBatch<K> {
-    fn new(controllers: &[AdaptiveController]) -> Result<Self, ControlError> {
-        let model = BatchModel::<K>::new(std::slice::from_ref(controllers[0].estimate()))?;
-        let fits = controllers.iter().map(|c| model.fits(c.estimate())).collect();
+    /// The kernel for estimates of `first`'s structure (no lane fits yet).
+    fn new(first: &AdaptiveController) -> Result<Self, ControlError> {
+        let model = BatchModel::<K>::new(std::slice::from_ref(first.estimate()))?;
         let n = model.nv();
         Ok(Self {
             work: SlotineLiBatch::new(&model),
             model,
-            fits,
+            fits: [false; K],
             inputs: std::array::from_fn(|_| vec![Lane::splat(0.0); n]),
         })
     }
@@ -529,10 +748,9 @@ impl<const K: usize> ControllerBatch<K> {
         }
     }
 
-    fn compute(&mut self) -> Result<(), ControlError> {
+    fn compute(&mut self) {
         let [q, qd, v, a, r] = &self.inputs;
-        self.work.compute(&self.model, q, qd, v, a, r)?;
-        Ok(())
+        self.work.compute(&self.model, q, qd, v, a, r).expect("batch buffers sized for the model");
     }
 
     /// Lane `l`'s torque and `b` into controller `c`.

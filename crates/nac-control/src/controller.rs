@@ -125,7 +125,7 @@ enum Resolved {
 /// An adaptive controller: a control law, an adaptation law, and the
 /// estimated model `Phi_hat` it adapts. All buffers are allocated at
 /// construction; [`AdaptiveController::tick`] allocates nothing.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct AdaptiveController {
     law: ControlLaw,
     resolved: Resolved,

@@ -50,7 +50,7 @@ mod simulate;
 mod trajectory;
 
 pub use adaptation::{Adaptation, AdaptationLaw, JointParamSelection};
-pub use batch::{BatchPlant, LANE_WIDTHS, simulate_batch, simulate_lanes};
+pub use batch::{BatchPlant, ClosedLoop, FinishedLoop, LANE_WIDTHS, simulate_batch, simulate_lanes, simulate_stream};
 pub use composite::{Composite, composite_law_from_name};
 pub use controller::{AdaptiveController, ComputedTorqueGains, ControlLaw, SlotineLiGains};
 pub use error::ControlError;

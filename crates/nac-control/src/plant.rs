@@ -122,7 +122,7 @@ impl PlantFriction {
 
 /// The true robot: its model (with the true `Phi`, payloads included), the
 /// state `(q, qd)`, and an integrator. Steps allocate nothing.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Plant {
     model: Model,
     data: Data,

@@ -8,6 +8,7 @@ use crate::plant::{Integrator, Plant};
 use crate::sensing::{Sensing, Sensor};
 use crate::trajectory::{Desired, Reference};
 use nac_multibody::DynamicsError;
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Rates, integrator, divergence bound and recording of a simulation.
@@ -183,7 +184,7 @@ pub fn simulate(
     config: &SimConfig,
 ) -> Result<SimOutcome, ControlError> {
     let start = Instant::now();
-    let mut run = Episode::new(plant, controller, reference, config)?;
+    let mut run = Episode::new(plant, controller, Cow::Borrowed(reference), Cow::Borrowed(config))?;
     for k in 0..run.ticks {
         if !run.control_tick(k, plant, controller) {
             break;
@@ -230,8 +231,9 @@ pub(crate) fn substeps(config: &SimConfig) -> Result<(usize, f64), ControlError>
 /// ticks; [`crate::simulate_batch`] steps a batch of them in lockstep, so
 /// both run exactly this code at the control ticks.
 pub(crate) struct Episode<'a> {
-    reference: &'a Reference,
-    config: &'a SimConfig,
+    /// Borrowed by [`simulate`], owned by a lane of the batched stream.
+    reference: Cow<'a, Reference>,
+    config: Cow<'a, SimConfig>,
     n: usize,
     /// Plant steps per control tick.
     pub(crate) substeps: usize,
@@ -279,12 +281,12 @@ impl<'a> Episode<'a> {
     pub(crate) fn new(
         plant: &mut Plant,
         controller: &AdaptiveController,
-        reference: &'a Reference,
-        config: &'a SimConfig,
+        reference: Cow<'a, Reference>,
+        config: Cow<'a, SimConfig>,
     ) -> Result<Self, ControlError> {
         let n = plant.model().nv();
         reference.validate(n)?;
-        let (substeps, dt_plant) = substeps(config)?;
+        let (substeps, dt_plant) = substeps(&config)?;
         if config.record_every == Some(0) {
             return Err(ControlError::InvalidSetting { what: "record_every", value: 0.0, why: "must be at least 1" });
         }
@@ -302,6 +304,7 @@ impl<'a> Episode<'a> {
         plant.reset(&desired.q, &desired.qd)?;
 
         let n_rounds = reference.n_rounds();
+        let delay_ticks = config.delay_ticks;
         let record = config.record_every.map(|every| {
             let cap = ticks / every + 1;
             Record {
@@ -342,7 +345,7 @@ impl<'a> Episode<'a> {
             termination: Termination::Completed,
             done_ticks: 0,
             saturated_ticks: 0,
-            queue: std::collections::VecDeque::with_capacity(config.delay_ticks + 1),
+            queue: std::collections::VecDeque::with_capacity(delay_ticks + 1),
             measured_q: vec![0.0; n],
             measured_qd: vec![0.0; n],
         })
@@ -387,7 +390,7 @@ impl<'a> Episode<'a> {
         controller: &AdaptiveController,
     ) -> Option<TickStart> {
         let n = self.n;
-        let config = self.config;
+        let config = &self.config;
         let t = self.time(k);
         self.reference.eval(t, &mut self.desired);
         let (q, qd) = (plant.q(), plant.qd());
@@ -454,7 +457,7 @@ impl<'a> Episode<'a> {
     ) -> bool {
         let TickStart { t, err2, inconsistent, recording, divergence, param_error } = tick;
         let n = self.n;
-        let config = self.config;
+        let config = &self.config;
         match outcome {
             Ok(u) => {
                 if config.delay_ticks == 0 {

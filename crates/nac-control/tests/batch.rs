@@ -326,3 +326,72 @@ fn every_tick_path_of_the_batched_controllers_equals_simulate() {
     batch_equals_scalar::<8>(tick_paths);
     batch_equals_scalar::<16>(tick_paths);
 }
+
+/// More loops than lanes, of unequal lengths (one diverges, one fails at
+/// once, one ends early), one that cannot share the batch (another plant
+/// rate: it runs alone), one whose settings are refused, all streamed
+/// through four lanes: every loop comes back once with its tag, with
+/// `simulate`'s outcome, final state and estimate.
+#[test]
+fn a_stream_refills_its_lanes_and_every_loop_equals_simulate() {
+    let make = || {
+        let mut t: Vec<Setup> = trials().into_iter().chain(tick_paths()).collect();
+        t[8].config.plant_rate = 5_000.0;
+        t[9].config.record_every = Some(0);
+        t
+    };
+    let expected: Vec<Result<(String, String), String>> = make()
+        .into_iter()
+        .map(|mut s| {
+            simulate(&mut s.plant, &mut s.controller, &s.reference, &s.config)
+                .map(|o| {
+                    let state = format!("{:?} {:?} {:?}", s.plant.q(), s.plant.qd(), s.controller.estimate().params());
+                    (format!("{:?}", strip(o)), state)
+                })
+                .map_err(|e| e.to_string())
+        })
+        .collect();
+    assert!(expected[9].is_err(), "a refused setting");
+    assert_eq!(expected.len(), 13);
+    for width in LANE_WIDTHS {
+        // Tags out of order, to check they are handed back, not counted.
+        let mut loops = make().into_iter().enumerate().map(|(i, s)| {
+            let (plant, controller, reference, config) = (s.plant, s.controller, s.reference, s.config);
+            (100 + 7 * i, ClosedLoop { plant, controller, reference, config })
+        });
+        let mut got: Vec<Option<Result<(String, String), String>>> = vec![None; expected.len()];
+        let mut order = Vec::new();
+        simulate_stream(width, &mut || loops.next(), &mut |tag, result| {
+            let i = (tag - 100) / 7;
+            assert!(got[i].is_none(), "loop {i} handed back twice");
+            order.push(i);
+            got[i] = Some(
+                result
+                    .map(|f| {
+                        let (p, c) = (&f.plant, &f.controller);
+                        let state = format!("{:?} {:?} {:?}", p.q(), p.qd(), c.estimate().params());
+                        (format!("{:?}", strip(f.outcome)), state)
+                    })
+                    .map_err(|e| e.to_string()),
+            );
+        })
+        .unwrap();
+        for (i, (g, e)) in got.iter().zip(&expected).enumerate() {
+            assert_eq!(g.as_ref(), Some(e), "width {width} loop {i}");
+        }
+        // The lanes were refilled: loops ended before later ones started.
+        assert_ne!(order, (0..expected.len()).collect::<Vec<_>>(), "width {width}");
+    }
+    // A width it is not compiled for takes no loop.
+    let mut taken = 0;
+    let refused = simulate_stream(
+        3,
+        &mut || {
+            taken += 1;
+            None
+        },
+        &mut |_, _| panic!("no loop runs"),
+    );
+    assert!(matches!(refused, Err(ControlError::InvalidSetting { what: "batch width", .. })), "{refused:?}");
+    assert_eq!(taken, 0);
+}

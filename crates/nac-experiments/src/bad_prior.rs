@@ -28,16 +28,17 @@
 
 use crate::ExperimentError;
 use crate::spec::{ControllerSpec, Experiment, PayloadSpec, SimSpec};
-use crate::trial::{Simulation, simulate_together};
+use crate::trial::stream_loops;
 use nac_control::{
-    Adaptation, AdaptationLaw, AdaptiveController, IndirectPrior, IndirectSettings, Plant, Reference, SimOutcome,
-    Termination, composite_law_from_name, simulate,
+    Adaptation, AdaptationLaw, AdaptiveController, ClosedLoop, ControlError, FinishedLoop, IndirectPrior,
+    IndirectSettings, Plant, Reference, SimOutcome, Termination, composite_law_from_name, simulate,
 };
 use nac_multibody::Model;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Settings of the composite laws of the experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -402,7 +403,7 @@ impl BadPriorExperiment {
     }
 
     /// The plant, controller, reference and settings of one trial.
-    fn setup(&self, robot: &Model, trial: &BadPriorTrial) -> Result<Simulation, ExperimentError> {
+    fn setup(&self, robot: &Model, trial: &BadPriorTrial) -> Result<ClosedLoop, ExperimentError> {
         let fail = |m: String| self.trial_error(trial, m);
         let (truth, estimate) = self.models(robot, trial.guess, trial.payload)?;
         let base = self.as_experiment();
@@ -432,7 +433,7 @@ impl BadPriorExperiment {
         .map_err(|e| fail(e.to_string()))?;
         let reference = Reference::Rounds { period: self.period, amplitudes: vec![self.amplitude; self.rounds] };
         let plant = Plant::new(truth, config.integrator);
-        Ok(Simulation { plant, controller, reference, config })
+        Ok(ClosedLoop { plant, controller, reference, config })
     }
 
     /// A trial's output from its simulation.
@@ -444,39 +445,39 @@ impl BadPriorExperiment {
         BadPriorOutput { trial: trial.clone(), outcome, inconsistent_ticks, solves }
     }
 
-    /// Runs up to `width` trials together ([`nac_control::simulate_lanes`]);
-    /// output `l` is, number for number, what [`BadPriorExperiment::run_trial`]
-    /// gives trial `l` (each lane is bit-identical to the trial alone). A
-    /// batch that cannot be set up or shared falls back to one trial at a
-    /// time, so that errors read as they do there.
-    fn run_batch(
+    /// Runs the trials `next` hands out on the batched simulator, `width`
+    /// lanes refilled as trials end ([`crate::trial::stream_loops`]), each
+    /// output into `done` with its position; output for output what
+    /// [`BadPriorExperiment::run_trial`] gives (each lane is bit-identical
+    /// to the trial alone, and a trial that cannot be set up or shared
+    /// gets the error or the run it gets there).
+    fn run_stream(
         &self,
         width: usize,
         robot: &Model,
-        trials: &[BadPriorTrial],
-    ) -> Vec<Result<BadPriorOutput, ExperimentError>> {
-        let scalar = || trials.iter().map(|t| self.run_trial(robot, t)).collect();
-        if trials.len() <= 1 || trials.len() > width {
-            return scalar();
-        }
-        let Ok(setups) = trials.iter().map(|t| self.setup(robot, t)).collect::<Result<Vec<_>, _>>() else {
-            return scalar();
+        next: &mut dyn FnMut() -> Option<(usize, BadPriorTrial)>,
+        done: &mut dyn FnMut(usize, Result<BadPriorOutput, ExperimentError>),
+    ) {
+        let mut source = || next().map(|(pos, t)| (pos, self.setup(robot, &t).map(|lp| (lp, t))));
+        let mut sink = |pos, result: Result<(FinishedLoop, BadPriorTrial), ExperimentError>| {
+            done(pos, result.map(|(f, t)| Self::output(&t, f.outcome, &f.controller)))
         };
-        match simulate_together(width, setups) {
-            Ok(runs) => runs
-                .into_iter()
-                .zip(trials)
-                .map(|((outcome, controller), trial)| Ok(Self::output(trial, outcome, &controller)))
-                .collect(),
-            Err(_) => scalar(),
+        let describe = |t: &BadPriorTrial, e: ControlError| self.trial_error(t, e.to_string());
+        if stream_loops(width, &mut source, &mut sink, &describe).is_err() {
+            // Listed in `BATCH_WIDTHS` but not compiled here: an error,
+            // never a silent fall-back.
+            while let Some((pos, _)) = next() {
+                done(pos, Err(self.invalid(crate::runner::unsupported_width_message(width))));
+            }
         }
     }
 
-    /// Runs every trial on `threads` worker threads (0: one per core), in
-    /// batches of `batch` consecutive trials on the batched plant (`None`:
-    /// [`crate::default_batch`]; 1: one trial at a time), and returns the
-    /// outputs in index order. Neither the thread count nor the batch width
-    /// changes a number.
+    /// Runs every trial on `threads` worker threads (0: one per core), each
+    /// taking the trials in index order one at a time onto its batched
+    /// plant of `batch` lanes (`None`: [`crate::default_batch`]; 1: one
+    /// trial at a time on the scalar plant), and returns the outputs in
+    /// index order. Neither the thread count nor the batch width changes a
+    /// number.
     ///
     /// # Errors
     /// The first trial error, in index order; [`ExperimentError::Invalid`]
@@ -496,23 +497,34 @@ impl BadPriorExperiment {
             .num_threads(threads)
             .build()
             .map_err(|e| self.invalid(format!("thread pool: {e}")))?;
-        let trials: Vec<BadPriorTrial> = (0..self.len()).filter_map(|i| self.trial(i)).collect();
-        let results: Vec<Vec<Result<BadPriorOutput, ExperimentError>>> = pool.install(|| {
-            trials
-                .par_chunks(width)
-                .map(|chunk| match width {
-                    1 => chunk.iter().map(|t| self.run_trial(robot, t)).collect(),
-                    w if nac_control::LANE_WIDTHS.contains(&w) => self.run_batch(w, robot, chunk),
-                    // Listed in `BATCH_WIDTHS` but not compiled here: an
-                    // error, never a silent fall-back.
-                    other => chunk
-                        .iter()
-                        .map(|_| Err(self.invalid(crate::runner::unsupported_width_message(other))))
-                        .collect(),
-                })
-                .collect()
+        let n = self.len();
+        let next_trial = AtomicUsize::new(0);
+        let results: Mutex<Vec<Option<Result<BadPriorOutput, ExperimentError>>>> =
+            Mutex::new((0..n).map(|_| None).collect());
+        pool.scope(|s| {
+            for _ in 0..pool.current_num_threads() {
+                s.spawn(|_| {
+                    let mut next = || loop {
+                        let pos = next_trial.fetch_add(1, Ordering::Relaxed);
+                        if pos >= n {
+                            return None;
+                        }
+                        if let Some(t) = self.trial(pos) {
+                            return Some((pos, t));
+                        }
+                    };
+                    let mut done = |pos: usize, out| results.lock().expect("no worker panics")[pos] = Some(out);
+                    if width == 1 {
+                        while let Some((pos, t)) = next() {
+                            done(pos, self.run_trial(robot, &t));
+                        }
+                    } else {
+                        self.run_stream(width, robot, &mut next, &mut done);
+                    }
+                });
+            }
         });
-        results.into_iter().flatten().collect()
+        results.into_inner().expect("no worker panics").into_iter().flatten().collect()
     }
 
     /// Writes `trials.csv`, `rounds.csv` and `experiment.toml` into

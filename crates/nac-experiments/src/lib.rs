@@ -43,7 +43,7 @@ pub use spec::{
     Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectoryJoints,
     TrajectorySpec,
 };
-pub use trial::{Trial, TrialOutput, TrialSpace, draw_seed, enumerate, models, run_batch, run_trial};
+pub use trial::{Trial, TrialOutput, TrialSpace, draw_seed, enumerate, models, run_batch, run_stream, run_trial};
 
 /// Loads the robot of an experiment, resolving a relative path against
 /// `workspace_root`.

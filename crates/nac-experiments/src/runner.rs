@@ -5,7 +5,7 @@ use crate::ExperimentError;
 use crate::error::io;
 use crate::output::{Table, Writer, filter_table, merge_tables, repair_and_read_trials, rows};
 use crate::spec::Experiment;
-use crate::trial::{Trial, TrialOutput, TrialSpace, run_batch, run_trial};
+use crate::trial::{Trial, TrialOutput, TrialSpace, run_stream, run_trial};
 use nac_multibody::Model;
 use std::collections::{BTreeMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -91,20 +91,31 @@ pub fn default_batch() -> usize {
 /// kernels themselves take any width).
 pub const BATCH_WIDTHS: [usize; 3] = [1, nac_control::LANE_WIDTHS[0], nac_control::LANE_WIDTHS[1]];
 
-/// Runs `trials` on a batch of `width` lanes.
+/// Runs the trials `next` hands out, on the scalar plant one at a time
+/// (`width` 1) or streamed through a batched plant of `width` lanes
+/// ([`run_stream`]), each output into `done` with its position.
 fn run_trials(
     width: usize,
     exp: &Experiment,
     robot: &Model,
-    trials: &[Trial],
-) -> Vec<Result<TrialOutput, ExperimentError>> {
+    next: &mut dyn FnMut() -> Option<(usize, Trial)>,
+    done: &mut dyn FnMut(usize, Result<TrialOutput, ExperimentError>),
+) {
     match width {
-        1 => trials.iter().map(|t| run_trial(exp, robot, t)).collect(),
-        w if nac_control::LANE_WIDTHS.contains(&w) => run_batch(w, exp, robot, trials),
+        1 => {
+            while let Some((pos, t)) = next() {
+                done(pos, run_trial(exp, robot, &t));
+            }
+        }
+        w if nac_control::LANE_WIDTHS.contains(&w) => run_stream(w, exp, robot, next, done),
         // A width in `BATCH_WIDTHS` without its arm here: an error rather
         // than a silent fall-back to the scalar plant (the tests run every
         // listed width).
-        other => trials.iter().map(|_| Err(unsupported_width(exp, other))).collect(),
+        other => {
+            while let Some((pos, _)) = next() {
+                done(pos, Err(unsupported_width(exp, other)));
+            }
+        }
     }
 }
 
@@ -211,38 +222,39 @@ pub fn run(
     // Stop writing after this many trials (tests of interruption), as if killed.
     let n_write = options.max_new_trials.map_or(n_todo, |m| m.min(n_todo));
     let stop = AtomicBool::new(false);
-    // Batches of `width` consecutive trials are handed out in order, so the
-    // results waiting for an earlier one are never more than about one batch
-    // per worker: an interrupted run loses only the trials in flight. A
-    // trial's numbers do not depend on its batch (the batched plant is
+    // The trials are handed out one at a time in order, each worker
+    // streaming them through its batch's lanes as lanes free up, so a
+    // result waits only for the earlier trials still in flight, a few per
+    // worker (more only while one trial outlasts several shorter ones
+    // after it): an interrupted run loses only those. A trial's numbers do
+    // not depend on its lane or neighbours (the batched plant is
     // bit-identical per lane), so neither the width nor the thread count
     // changes a file.
-    let next_batch = AtomicUsize::new(0);
+    let next_trial = AtomicUsize::new(0);
     let mut written = 0;
     let result = std::thread::scope(|scope| -> Result<(), ExperimentError> {
-        let (stop, next_batch, trial_at) = (&stop, &next_batch, &trial_at);
+        let (stop, next_trial, trial_at) = (&stop, &next_trial, &trial_at);
         scope.spawn(move || {
             pool.scope(|s| {
                 for _ in 0..pool.current_num_threads() {
                     let tx = tx.clone();
                     s.spawn(move |_| {
-                        let mut batch: Vec<Trial> = Vec::with_capacity(width);
-                        while !stop.load(Ordering::Relaxed) {
-                            // Positions relative to the first trial not yet done.
-                            let first = next_batch.fetch_add(1, Ordering::Relaxed).saturating_mul(width);
-                            if first >= n_todo {
-                                break;
+                        // Positions relative to the first trial not yet done.
+                        let mut next = || {
+                            if stop.load(Ordering::Relaxed) {
+                                return None;
                             }
-                            let last = first.saturating_add(width).min(n_todo);
-                            batch.clear();
-                            batch.extend((first..last).map(|p| trial_at(skipped + p)));
-                            let outputs = run_trials(width, exp, robot, &batch);
-                            // The receiver only goes away on error or
-                            // interruption; then the rest is moot.
-                            if outputs.into_iter().enumerate().any(|(k, out)| tx.send((first + k, out)).is_err()) {
-                                break;
+                            let pos = next_trial.fetch_add(1, Ordering::Relaxed);
+                            (pos < n_todo).then(|| (pos, trial_at(skipped + pos)))
+                        };
+                        // The receiver only goes away on error or
+                        // interruption; then the rest is moot.
+                        let mut done = |pos, out| {
+                            if tx.send((pos, out)).is_err() {
+                                stop.store(true, Ordering::Relaxed);
                             }
-                        }
+                        };
+                        run_trials(width, exp, robot, &mut next, &mut done);
                     });
                 }
             });

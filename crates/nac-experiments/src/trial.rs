@@ -5,11 +5,13 @@ use crate::ExperimentError;
 use crate::realism::{JointAdaptationSpec, JointMode};
 use crate::spec::{Cases, Experiment};
 use nac_control::{
-    Adaptation, AdaptationLaw, AdaptiveController, Plant, Reference, SimConfig, SimOutcome, perturbed_estimate,
-    simulate, simulate_lanes,
+    Adaptation, AdaptationLaw, AdaptiveController, ClosedLoop, ControlError, FinishedLoop, Plant, SimOutcome,
+    perturbed_estimate, simulate, simulate_stream,
 };
 use nac_multibody::{JointParams, Model, SignFunction};
 use rand::SeedableRng;
+use std::cell::RefCell;
+use std::collections::HashMap;
 
 /// One run: a case (noise level or payload), a law with its gain, a draw.
 #[derive(Clone, Debug, PartialEq)]
@@ -330,42 +332,53 @@ pub fn models(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<(Model, 
 /// A salt that separates the encoder-noise stream from the estimate's.
 const SENSOR_SALT: u64 = 0x5345_4E53_4F52_2121;
 
-/// Everything one trial simulates: the true plant, the controller, the
-/// reference and the simulation settings.
-/// One closed loop to simulate: the true robot, its controller, the
-/// reference and the settings.
-pub(crate) struct Simulation {
-    pub(crate) plant: Plant,
-    pub(crate) controller: AdaptiveController,
-    pub(crate) reference: Reference,
-    pub(crate) config: SimConfig,
-}
+/// A loop set up to run, with what the caller keeps of it, or why it could
+/// not be set up.
+pub(crate) type LoopSetup<M> = Result<(ClosedLoop, M), ExperimentError>;
 
-/// Simulates up to `width` closed loops together on the batched plant
-/// ([`nac_control::simulate_lanes`], each lane bit-identical to the loop
-/// alone) and returns each one's outcome with its controller as the run
-/// left it.
+/// Streams closed loops through the batched simulator
+/// ([`nac_control::simulate_stream`], `width` lanes, each refilled as its
+/// loop ends, each lane bit-identical to the loop alone): `next` gives a
+/// position with its loop and what the caller keeps of it, or the error of
+/// a loop that could not be set up; `done` takes every position's loop
+/// back (or the error) with what was kept, as soon as it ends.
 ///
 /// # Errors
-/// As `simulate_lanes` (for example loops that cannot share a batch, or a
-/// width it is not compiled for).
-pub(crate) fn simulate_together(
+/// As `simulate_stream`: a width it is not compiled for (then no loop is
+/// taken).
+pub(crate) fn stream_loops<M>(
     width: usize,
-    sims: impl IntoIterator<Item = Simulation>,
-) -> Result<Vec<(SimOutcome, AdaptiveController)>, nac_control::ControlError> {
-    let (mut plants, mut controllers, mut references, mut configs) = (vec![], vec![], vec![], vec![]);
-    for s in sims {
-        plants.push(s.plant);
-        controllers.push(s.controller);
-        references.push(s.reference);
-        configs.push(s.config);
-    }
-    let outcomes = simulate_lanes(width, &mut plants, &mut controllers, &references, &configs)?;
-    Ok(outcomes.into_iter().zip(controllers).collect())
+    next: &mut dyn FnMut() -> Option<(usize, LoopSetup<M>)>,
+    done: &mut dyn FnMut(usize, Result<(FinishedLoop, M), ExperimentError>),
+    describe: &dyn Fn(&M, ControlError) -> ExperimentError,
+) -> Result<(), ControlError> {
+    let kept: RefCell<HashMap<usize, M>> = RefCell::new(HashMap::new());
+    let done = RefCell::new(done);
+    let mut source = || {
+        while let Some((pos, setup)) = next() {
+            match setup {
+                Ok((lp, m)) => {
+                    kept.borrow_mut().insert(pos, m);
+                    return Some((pos, lp));
+                }
+                Err(e) => (done.borrow_mut())(pos, Err(e)),
+            }
+        }
+        None
+    };
+    let mut sink = |pos: usize, result: Result<FinishedLoop, ControlError>| {
+        let m = kept.borrow_mut().remove(&pos).expect("a loop comes back from the stream once");
+        let out = match result {
+            Ok(f) => Ok((f, m)),
+            Err(e) => Err(describe(&m, e)),
+        };
+        (done.borrow_mut())(pos, out);
+    };
+    simulate_stream(width, &mut source, &mut sink)
 }
 
 struct TrialSetup {
-    sim: Simulation,
+    sim: ClosedLoop,
     redraws: usize,
 }
 
@@ -402,7 +415,7 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
     plant.set_friction(exp.plant.friction_law()).map_err(|e| fail(e.to_string()))?;
     plant.set_torque_limits(limits.as_deref()).map_err(|e| fail(e.to_string()))?;
     let reference = exp.reference();
-    Ok(TrialSetup { sim: Simulation { plant, controller, reference, config }, redraws })
+    Ok(TrialSetup { sim: ClosedLoop { plant, controller, reference, config }, redraws })
 }
 
 /// Runs one trial to completion (or divergence).
@@ -410,51 +423,57 @@ fn setup(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialSetup, E
 /// # Errors
 /// [`ExperimentError::Trial`] if the controller cannot be set up.
 pub fn run_trial(exp: &Experiment, robot: &Model, trial: &Trial) -> Result<TrialOutput, ExperimentError> {
-    let TrialSetup { sim: Simulation { mut plant, mut controller, reference, config }, redraws } =
+    let TrialSetup { sim: ClosedLoop { mut plant, mut controller, reference, config }, redraws } =
         setup(exp, robot, trial)?;
     let outcome = simulate(&mut plant, &mut controller, &reference, &config)
         .map_err(|e| trial_error(exp, trial, e.to_string()))?;
     Ok(TrialOutput { trial: trial.clone(), outcome, redraws })
 }
 
-/// Runs up to `width` trials together on the batched plant
-/// ([`nac_control::simulate_lanes`]; `width` one of
-/// [`nac_control::LANE_WIDTHS`]); output `l` is, number for number,
-/// what [`run_trial`] gives trial `l` (only `wall_seconds` differs: the
-/// batch's time shared equally).
+/// Runs the trials `next` hands out (each with its position) on the
+/// batched simulator, `width` lanes (one of [`nac_control::LANE_WIDTHS`])
+/// refilled as trials end, and hands each position's output to `done` as
+/// soon as its trial ends; output for output what [`run_trial`] gives the
+/// trial (only `wall_seconds` differs: the time its lane held it, shared
+/// by the lanes).
 ///
-/// The batched path supports every setting of the scalar one. A batch it
-/// cannot take (a trial that cannot be set up, or trials that cannot share a
-/// batch) falls back to [`run_trial`] for each of its trials, so every error
-/// is reported exactly as the scalar path reports it. A width the batched
-/// plant is not compiled for is an error for every trial, never a silent
-/// fall-back.
+/// Every setting of the scalar path is supported, and every error reads
+/// as there: a trial that cannot be set up gets its setup error, one that
+/// cannot share the batch (another rate or structure) runs alone. A width
+/// the batched simulator is not compiled for is an error for every trial,
+/// never a silent fall-back.
+pub fn run_stream(
+    width: usize,
+    exp: &Experiment,
+    robot: &Model,
+    next: &mut dyn FnMut() -> Option<(usize, Trial)>,
+    done: &mut dyn FnMut(usize, Result<TrialOutput, ExperimentError>),
+) {
+    let mut source =
+        || next().map(|(pos, trial)| (pos, setup(exp, robot, &trial).map(|s| (s.sim, (trial, s.redraws)))));
+    let mut sink = |pos, result: Result<(FinishedLoop, (Trial, usize)), ExperimentError>| {
+        done(pos, result.map(|(f, (trial, redraws))| TrialOutput { trial, outcome: f.outcome, redraws }))
+    };
+    let describe = |(trial, _): &(Trial, usize), e: ControlError| trial_error(exp, trial, e.to_string());
+    if stream_loops(width, &mut source, &mut sink, &describe).is_err() {
+        let message = crate::runner::unsupported_width_message(width);
+        while let Some((pos, trial)) = next() {
+            done(pos, Err(trial_error(exp, &trial, message.clone())));
+        }
+    }
+}
+
+/// [`run_stream`] over `trials`, the outputs in their order.
 pub fn run_batch(
     width: usize,
     exp: &Experiment,
     robot: &Model,
     trials: &[Trial],
 ) -> Vec<Result<TrialOutput, ExperimentError>> {
-    if !nac_control::LANE_WIDTHS.contains(&width) {
-        let message = crate::runner::unsupported_width_message(width);
-        return trials.iter().map(|t| Err(trial_error(exp, t, message.clone()))).collect();
-    }
-    let scalar = || trials.iter().map(|t| run_trial(exp, robot, t)).collect();
-    if trials.len() <= 1 || trials.len() > width {
-        return scalar();
-    }
-    let Ok(setups) = trials.iter().map(|t| setup(exp, robot, t)).collect::<Result<Vec<_>, _>>() else {
-        return scalar();
-    };
-    let redraws: Vec<usize> = setups.iter().map(|s| s.redraws).collect();
-    match simulate_together(width, setups.into_iter().map(|s| s.sim)) {
-        Ok(runs) => runs
-            .into_iter()
-            .zip(trials.iter().zip(redraws))
-            .map(|((outcome, _), (trial, redraws))| Ok(TrialOutput { trial: trial.clone(), outcome, redraws }))
-            .collect(),
-        Err(_) => scalar(),
-    }
+    let mut outputs: Vec<Option<Result<TrialOutput, ExperimentError>>> = (0..trials.len()).map(|_| None).collect();
+    let mut given = trials.iter().cloned().enumerate();
+    run_stream(width, exp, robot, &mut || given.next(), &mut |pos, out| outputs[pos] = Some(out));
+    outputs.into_iter().map(|o| o.expect("every trial given to the stream comes back")).collect()
 }
 
 #[cfg(test)]

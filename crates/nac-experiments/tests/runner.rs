@@ -95,6 +95,28 @@ fn the_batch_width_and_the_thread_count_leave_every_file_unchanged() {
 }
 
 #[test]
+fn trials_of_unequal_lengths_stream_through_the_lanes_to_the_same_files() {
+    // A tight divergence bound stops trials at many different ticks, so the
+    // lanes of a batch are refilled at different times.
+    let mut exp = small();
+    exp.name = "uneven".into();
+    exp.draws = 5;
+    exp.sim.max_tracking_error_deg = 0.9;
+    let scalar = tmp("uneven1");
+    run_to(&exp, &scalar, &RunOptions { threads: 1, batch: Some(1), ..RunOptions::default() });
+    let want = files(&scalar.join("uneven"));
+    let ticks: std::collections::BTreeSet<&str> =
+        want[0].lines().skip(1).map(|l| l.rsplit(',').next().unwrap()).collect();
+    assert!(ticks.len() >= 5, "trials end at {ticks:?} ticks");
+    for (threads, width) in [(1, 4), (2, 4), (1, 8), (2, 8)] {
+        let out = tmp(&format!("uneven-{threads}-{width}"));
+        let r = run_to(&exp, &out, &RunOptions { threads, batch: Some(width), ..RunOptions::default() });
+        assert_eq!(r.ran, 40);
+        assert_eq!(files(&out.join("uneven")), want, "threads {threads}, width {width}");
+    }
+}
+
+#[test]
 fn a_huge_study_starts_at_once_in_any_shard_and_an_overflowing_one_is_refused() {
     // 2 x 999999999 x 4 trials: listing them would need hundreds of GB.
     let mut exp = small();

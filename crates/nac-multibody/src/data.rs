@@ -75,15 +75,60 @@ impl std::fmt::Debug for Data {
     }
 }
 
+/// A copy of every buffer (the last outputs included) with a scratch stack
+/// of its own (faer's scratch holds nothing between calls).
+impl Clone for Data {
+    fn clone(&self) -> Self {
+        Self {
+            n: self.n,
+            x_parent: self.x_parent.clone(),
+            x_world: self.x_world.clone(),
+            v: self.v.clone(),
+            w: self.w.clone(),
+            a: self.a.clone(),
+            rho: self.rho.clone(),
+            f: self.f.clone(),
+            tau: self.tau.clone(),
+            qdd: self.qdd.clone(),
+            scratch: self.scratch.clone(),
+            ia: self.ia.clone(),
+            pa: self.pa.clone(),
+            u: self.u.clone(),
+            d: self.d.clone(),
+            uu: self.uu.clone(),
+            c: self.c.clone(),
+            ic: self.ic.clone(),
+            bc: self.bc.clone(),
+            s_world: self.s_world.clone(),
+            sdot_world: self.sdot_world.clone(),
+            crba_pose: self.crba_pose.clone(),
+            crba_screw: self.crba_screw.clone(),
+            crba_composite: self.crba_composite.clone(),
+            sin_q: self.sin_q.clone(),
+            cos_q: self.cos_q.clone(),
+            mass: self.mass.clone(),
+            sub_mass: self.sub_mass.clone(),
+            sub_moment: self.sub_moment.clone(),
+            coriolis: self.coriolis.clone(),
+            regressor: self.regressor.clone(),
+            joint_regressor: self.joint_regressor.clone(),
+            jacobian: self.jacobian.clone(),
+            chol: self.chol.clone(),
+            chol_buf: MemBuffer::new(cholesky_scratch(self.n)),
+        }
+    }
+}
+
+/// The scratch faer's in-place Cholesky of an `n x n` matrix needs.
+fn cholesky_scratch(n: usize) -> StackReq {
+    faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(n, faer::Par::Seq, Default::default())
+}
+
 impl Data {
     /// The workspace for `model`. Allocates everything the algorithms need.
     pub fn new(model: &Model) -> Self {
         let n = model.nv();
-        let req: StackReq = faer::linalg::cholesky::llt::factor::cholesky_in_place_scratch::<f64>(
-            n,
-            faer::Par::Seq,
-            Default::default(),
-        );
+        let req = cholesky_scratch(n);
         Self {
             n,
             x_parent: vec![Se3::identity(); n],
