@@ -178,21 +178,25 @@ impl Reference {
         match self {
             Reference::Cosine { amplitudes, periods, .. } => {
                 for i in 0..out.q.len() {
-                    write(&mut *out, i, amplitudes[i], TAU / periods[i], t);
+                    let w = TAU / periods[i];
+                    write(&mut *out, i, amplitudes[i], w, (w * t).sin_cos());
                 }
             }
             Reference::Rounds { period, amplitudes } => {
                 let a = amplitudes[self.round_at(t)];
                 let w = TAU / period;
+                // One phase for every joint: its sine and cosine once.
+                let phase = (w * t).sin_cos();
                 for i in 0..out.q.len() {
-                    write(&mut *out, i, a, w, t);
+                    write(&mut *out, i, a, w, phase);
                 }
             }
             Reference::ScaledRounds { period, amplitudes, scale, offset } => {
                 let a = amplitudes[self.round_at(t)];
                 let w = TAU / period;
+                let phase = (w * t).sin_cos();
                 for i in 0..out.q.len() {
-                    write(&mut *out, i, scale[i] * a, w, t);
+                    write(&mut *out, i, scale[i] * a, w, phase);
                     out.q[i] += offset[i];
                 }
             }
@@ -200,9 +204,10 @@ impl Reference {
     }
 }
 
+/// Joint `i` of the reference at amplitude `a`, frequency `w`, with
+/// `(sin wt, cos wt)`.
 #[inline]
-fn write(out: &mut Desired, i: usize, a: f64, w: f64, t: f64) {
-    let (s, c) = (w * t).sin_cos();
+fn write(out: &mut Desired, i: usize, a: f64, w: f64, (s, c): (f64, f64)) {
     out.q[i] = a * (c - 1.0);
     out.qd[i] = -a * w * s;
     out.qdd[i] = -a * w * w * c;

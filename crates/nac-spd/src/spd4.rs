@@ -50,9 +50,10 @@ impl Cholesky4 {
                 }
             }
             for m in 0..N {
-                // Not positive, NaN or infinite (the scalar test, without
-                // its short circuit).
-                ok[m] &= !(d[m].is_nan() | (d[m] <= 0.0) | !d[m].is_finite());
+                // Not positive, NaN or infinite: the scalar test's three
+                // cases are exactly the pivots outside (0, inf), NaN
+                // included (it compares false), tested without branches.
+                ok[m] &= (d[m] > 0.0) & (d[m] < f64::INFINITY);
             }
             let d: [f64; N] = std::array::from_fn(|m| d[m].sqrt());
             let inv: [f64; N] = std::array::from_fn(|m| 1.0 / d[m]);
@@ -316,18 +317,20 @@ pub(crate) mod tests {
     #[test]
     fn four_tests_at_once_are_the_single_tests() {
         let spd = Mat4::new(4.0, 1.0, 0.5, 0.2, 1.0, 3.0, 0.3, 0.1, 0.5, 0.3, 2.0, 0.4, 0.2, 0.1, 0.4, 1.0);
-        // Indefinite, semidefinite (a zero pivot), with a NaN, with an infinity,
-        // a tiny positive scale, and one that fails only at the last pivot.
+        // Indefinite, semidefinite (a zero pivot), with a NaN, with an infinity
+        // of either sign, a tiny positive scale, and one that fails only at the last pivot.
         let indefinite = Mat4::from_diagonal(&nalgebra::Vector4::new(1.0, -1.0, 1.0, 1.0));
         let semi = Mat4::from_diagonal(&nalgebra::Vector4::new(1.0, 1.0, 0.0, 1.0));
         let mut nan = spd;
         nan[(2, 1)] = f64::NAN;
         let mut inf = spd;
         inf[(3, 3)] = f64::INFINITY;
+        let mut minus_inf = spd;
+        minus_inf[(1, 1)] = f64::NEG_INFINITY;
         let tiny = spd * 1e-300;
         let mut last = spd;
         last[(3, 3)] = 0.0;
-        let cases = [spd, indefinite, semi, nan, inf, tiny, last, Mat4::identity()];
+        let cases = [spd, indefinite, semi, nan, inf, minus_inf, tiny, last, Mat4::identity()];
         for a in &cases {
             for b in &cases {
                 let four = [a, b, b, a];
