@@ -49,13 +49,19 @@ impl Cholesky4 {
                     d[m] -= l[j][k][m] * l[j][k][m];
                 }
             }
+            let root: [f64; N] = std::array::from_fn(|m| d[m].sqrt());
             for m in 0..N {
                 // Not positive, NaN or infinite: the scalar test's three
                 // cases are exactly the pivots outside (0, inf), NaN
                 // included (it compares false), tested without branches.
-                ok[m] &= (d[m] > 0.0) & (d[m] < f64::INFINITY);
+                // The upper bound is tested on the root (finite exactly
+                // when a positive pivot is), so that the two comparisons
+                // are of different numbers and stay two vector compares
+                // (of one number, the compiler turns them into a scalar
+                // classification of its bits, lane by lane).
+                ok[m] &= (d[m] > 0.0) & (root[m] < f64::INFINITY);
             }
-            let d: [f64; N] = std::array::from_fn(|m| d[m].sqrt());
+            let d = root;
             let inv: [f64; N] = std::array::from_fn(|m| 1.0 / d[m]);
             l[j][j] = d;
             for i in (j + 1)..4 {
