@@ -154,7 +154,11 @@ impl<const K: usize> BatchPlant<K> {
     }
 
     /// Sets lane `l`'s state (lengths must be `nv`).
+    ///
+    /// # Panics
+    /// If `l >= K` (or a slice is shorter than `nv`).
     pub fn set_state(&mut self, l: usize, q: &[f64], qd: &[f64]) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         for j in 0..self.nv() {
             self.q[j].0[l] = q[j];
             self.qd[j].0[l] = qd[j];
@@ -162,7 +166,11 @@ impl<const K: usize> BatchPlant<K> {
     }
 
     /// Lane `l`'s state, into `q` and `qd`.
+    ///
+    /// # Panics
+    /// If `l >= K` (or a slice is shorter than `nv`).
     pub fn state(&self, l: usize, q: &mut [f64], qd: &mut [f64]) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         for j in 0..self.nv() {
             q[j] = self.q[j].0[l];
             qd[j] = self.qd[j].0[l];
@@ -170,7 +178,11 @@ impl<const K: usize> BatchPlant<K> {
     }
 
     /// Sets the torque lane `l` holds over the next steps.
+    ///
+    /// # Panics
+    /// If `l >= K` (or a slice is shorter than `nv`).
     pub fn set_torque(&mut self, l: usize, u: &[f64]) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         for j in 0..self.nv() {
             self.tau[j].0[l] = u[j];
         }
@@ -739,6 +751,7 @@ impl<const K: usize> ControllerBatch<K> {
     /// Lane `l` takes controller `c`'s estimate and pending inputs, with the
     /// measured state `q`, `qd`.
     fn load(&mut self, l: usize, c: &AdaptiveController, q: &[f64], qd: &[f64]) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         let (estimate, v, a, r) = c.slotine_li_inputs();
         self.work.set_lane(l, estimate);
         for (lane, x) in self.inputs.iter_mut().zip([q, qd, v, a, r]) {
@@ -755,6 +768,7 @@ impl<const K: usize> ControllerBatch<K> {
 
     /// Lane `l`'s torque and `b` into controller `c`.
     fn store(&self, l: usize, c: &mut AdaptiveController) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         let (u, b) = c.slotine_li_outputs();
         for (dst, src) in u.iter_mut().zip(self.work.tau()) {
             *dst = src.0[l];

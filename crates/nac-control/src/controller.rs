@@ -408,14 +408,19 @@ impl AdaptiveController {
     ) -> Result<bool, ControlError> {
         let n = self.estimate.nv();
         self.slotine_pending = false;
-        for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd), ("q_d", &desired.q[..]), ("qd_d", &desired.qd[..])] {
+        let (q_d, qd_d, qdd_d) = (&desired.q[..], &desired.qd[..], &desired.qdd[..]);
+        for (what, x) in [("q", q), ("qd", qd), ("qdd", qdd), ("q_d", q_d), ("qd_d", qd_d), ("qdd_d", qdd_d)] {
             if x.len() != n {
                 return Err(DynamicsError::Dimension { what, expected: n, got: x.len() }.into());
             }
         }
+        // Every slice cut to `n` (checked above), so the loops below index
+        // without bounds checks.
+        let (q, qd, q_d, qd_d, qdd_d) = (&q[..n], &qd[..n], &q_d[..n], &qd_d[..n], &qdd_d[..n]);
+        let (e, ed) = (&mut self.e[..n], &mut self.ed[..n]);
         for i in 0..n {
-            self.e[i] = q[i] - desired.q[i];
-            self.ed[i] = qd[i] - desired.qd[i];
+            e[i] = q[i] - q_d[i];
+            ed[i] = qd[i] - qd_d[i];
         }
         if self.needs_signs {
             for (s, v) in self.signs.iter_mut().zip(qd) {
@@ -425,11 +430,13 @@ impl AdaptiveController {
         match &self.resolved {
             Resolved::Remark1 { lambda } => {
                 let l = *lambda;
+                let (e, ed) = (&self.e[..n], &self.ed[..n]);
+                let (v, r, a) = (&mut self.v[..n], &mut self.r[..n], &mut self.a[..n]);
                 for i in 0..n {
-                    self.v[i] = desired.qd[i] - l * self.e[i];
-                    self.r[i] = self.ed[i] + l * self.e[i];
+                    v[i] = qd_d[i] - l * e[i];
+                    r[i] = ed[i] + l * e[i];
                     // a - lambda r
-                    self.a[i] = desired.qdd[i] - l * self.ed[i] - l * self.r[i];
+                    a[i] = qdd_d[i] - l * ed[i] - l * r[i];
                 }
             }
             Resolved::Diagonal { lambda, .. } => {

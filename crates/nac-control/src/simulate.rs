@@ -393,12 +393,13 @@ impl<'a> Episode<'a> {
         let config = &self.config;
         let t = self.time(k);
         self.reference.eval(t, &mut self.desired);
-        let (q, qd) = (plant.q(), plant.qd());
+        // The plant's state and the reference have `n` entries (the model's).
+        let (q, qd, q_d) = (&plant.q()[..n], &plant.qd()[..n], &self.desired.q[..n]);
         // Divergence checks on the state and the tracking error.
         let mut err2 = 0.0;
         let mut worst: f64 = 0.0;
         for i in 0..n {
-            let e = q[i] - self.desired.q[i];
+            let e = q[i] - q_d[i];
             err2 += e * e;
             worst = worst.max(e.abs());
         }

@@ -81,6 +81,7 @@ impl<const K: usize> SlotineLiBatch<K> {
     /// If `l >= K` or `params` has fewer bodies than the batch.
     #[inline]
     pub fn set_lane(&mut self, l: usize, params: &Model) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         for (i, (phi, ia)) in self.phi.iter_mut().zip(&mut self.armature).enumerate() {
             let p = params.link_params(i);
             for (k, x) in phi.iter_mut().enumerate() {
