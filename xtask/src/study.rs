@@ -342,7 +342,13 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
                 sweep_one(
                     &exp,
                     &out,
-                    &RunOptions { threads: a.threads, shard: a.shard, batch: a.batch, max_new_trials: None },
+                    &RunOptions {
+                        threads: a.threads,
+                        shard: a.shard,
+                        batch: a.batch,
+                        max_new_trials: None,
+                        ahead: None,
+                    },
                 )?;
             }
             if let Some(exp) = a.select.bad_prior()? {
@@ -456,7 +462,7 @@ fn reproduce(a: &ReproduceArgs) -> Result<(), String> {
         let t = sweep_one(
             &exp,
             &out,
-            &RunOptions { threads: a.threads, shard: None, batch: a.batch, max_new_trials: None },
+            &RunOptions { threads: a.threads, shard: None, batch: a.batch, max_new_trials: None, ahead: None },
         )?;
         timings.push((exp.name.clone(), t));
     }

@@ -138,7 +138,8 @@ impl<const K: usize> BatchPlant<K> {
         self.set_state(l, p.q(), p.qd());
     }
 
-    /// Lanes in use (the number of plants given to [`BatchPlant::new`]).
+    /// The number of plants given to [`BatchPlant::new`] (the lanes
+    /// [`BatchPlant::load`] fills are not counted).
     pub fn lanes(&self) -> usize {
         self.lanes
     }
@@ -192,7 +193,11 @@ impl<const K: usize> BatchPlant<K> {
     /// The lane is still computed (lanes cannot be skipped), on values that
     /// cannot overflow, and whatever it then computes never reaches the
     /// other lanes.
+    ///
+    /// # Panics
+    /// If `l >= K`.
     pub fn freeze(&mut self, l: usize) {
+        assert!(l < K, "lane {l} of a batch of {K}");
         for j in 0..self.nv() {
             self.q[j].0[l] = 0.0;
             self.qd[j].0[l] = 0.0;
@@ -367,7 +372,8 @@ pub struct FinishedLoop {
 ///
 /// # Errors
 /// As [`simulate`](crate::simulate) for any trial's settings (the first
-/// failing trial's error); [`ControlError::Batch`] or
+/// failing trial's error, after the others have run; the plants and
+/// controllers are then left as given); [`ControlError::Batch`] or
 /// [`ControlError::InvalidSetting`] if the trials cannot share a batch
 /// (more than `K`, none, another structure, another integrator or rate) or
 /// the slices' lengths differ.
@@ -406,9 +412,13 @@ pub fn simulate_batch<const K: usize>(
     });
     let mut finished: Vec<Option<Result<FinishedLoop, ControlError>>> = (0..lanes).map(|_| None).collect();
     stream::<K>(&mut || pending.next(), &mut |l, result| finished[l] = Some(result));
+    // All or nothing: on an error the plants and controllers stay as given.
+    let finished = finished
+        .into_iter()
+        .map(|r| r.expect("every loop given to the stream comes back"))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut outcomes = Vec::with_capacity(lanes);
-    for (l, result) in finished.into_iter().enumerate() {
-        let f = result.expect("every loop given to the stream comes back")?;
+    for (l, f) in finished.into_iter().enumerate() {
         plants[l] = f.plant;
         controllers[l] = f.controller;
         outcomes.push(f.outcome);
@@ -418,10 +428,14 @@ pub fn simulate_batch<const K: usize>(
 
 /// Runs every closed loop `next` hands out, `width` at a time in the lanes
 /// of one batched plant (`width` one of [`LANE_WIDTHS`]), and hands each
-/// one back to `done` with the tag it came with as soon as it ends. A lane
-/// whose loop ends (completed, diverged, failed) takes the next loop at the
-/// next control tick, so the lanes stay busy until `next` runs dry, however
-/// unequal the loops' lengths.
+/// one back to `done` with the tag it came with as soon as it ends. An
+/// empty lane asks `next` for a loop at every control tick: a lane whose
+/// loop ends before its controller runs takes the next loop in the same
+/// tick, one whose loop ends after it at the next tick, so the lanes stay
+/// busy however unequal the loops' lengths. The stream returns when every
+/// lane is empty and `next` gives nothing (`next` may give nothing for a
+/// while and loops again later, for example to keep the caller's buffer of
+/// finished loops short; the lanes it leaves empty meanwhile idle).
 ///
 /// At each control tick every loop's own control-tick code runs on its
 /// lane's state (checks, measurement, the controller's errors and
@@ -432,15 +446,18 @@ pub fn simulate_batch<const K: usize>(
 /// bit for bit, to what [`simulate`](crate::simulate) gives it alone,
 /// whatever the width and whatever the other lanes hold.
 ///
-/// The first loop that starts fixes the batch's robot structure, rates and
-/// integrator; a later loop that does not share them runs on the scalar
-/// plant ([`simulate`](crate::simulate)) when it comes, so every loop is
-/// run. An error of a loop's settings (as `simulate` would return it) is
-/// handed to `done` in its place. Each outcome's `wall_seconds` is the time
-/// its lane held it divided by the width.
+/// The first loop handed out whose batch can be built (valid rates) fixes
+/// the batch's robot structure, rates and integrator, until a loop of
+/// another shape finds every lane empty and reshapes it; a loop that does
+/// not share them while other lanes are busy runs on the scalar plant
+/// ([`simulate`](crate::simulate)) when it comes, while the lanes wait, so
+/// every loop is run. An error of a
+/// loop's settings (as `simulate` would return it) is handed to `done` in
+/// its place. Each outcome's `wall_seconds` is the time its lane held it
+/// divided by the width.
 ///
-/// `next` and `done` are called between control ticks, once per loop;
-/// everything that runs per tick is compiled here, in this crate.
+/// `next` and `done` are called between control ticks; everything that
+/// runs per tick is compiled here, in this crate.
 ///
 /// # Errors
 /// [`ControlError::InvalidSetting`] for a width that is not one of
@@ -502,31 +519,29 @@ impl<const K: usize> Lanes<K> {
     }
 
     /// Starts `lp` in the empty lane `l`, or, if it cannot start there,
-    /// runs it on the scalar plant or reports its error. Returns whether the
-    /// lane is now taken.
+    /// runs it on the scalar plant or reports its error.
     fn admit(
         &mut self,
         l: usize,
         tag: usize,
         lp: ClosedLoop,
         done: &mut dyn FnMut(usize, Result<FinishedLoop, ControlError>),
-    ) -> bool {
+    ) {
         if !self.fits(&lp) {
             done(tag, run_alone(lp));
-            return false;
+            return;
         }
         let ClosedLoop { mut plant, controller, reference, config } = lp;
         let run = match Episode::new(&mut plant, &controller, Cow::Owned(reference), Cow::Owned(config)) {
             Ok(run) => run,
             Err(e) => {
                 done(tag, Err(e));
-                return false;
+                return;
             }
         };
         self.plant.load(l, &plant).expect("a loop that fits has the batch's structure");
         self.slotine.fits[l] = self.slotine.model.fits(controller.estimate());
         self.occupants[l] = Some(Occupant { tag, plant, controller, run, k: 0, since: Instant::now() });
-        true
     }
 
     /// Lane `l`'s loop has ended: hands it to `done` and frees the lane.
@@ -568,7 +583,6 @@ fn stream<const K: usize>(
     let n = batch.plant.nv();
     let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
     let mut ticks: [Option<(TickStart, LaneTick)>; K] = std::array::from_fn(|_| None);
-    let mut exhausted = false;
     loop {
         // Each lane's tick up to its controller's Slotine-Li torque, which
         // is left to one batched call for all of them; an empty lane takes
@@ -577,16 +591,22 @@ fn stream<const K: usize>(
             ticks[l] = None;
             loop {
                 if batch.occupants[l].is_none() {
-                    match if exhausted { None } else { next() } {
-                        Some((tag, lp)) => {
-                            batch.admit(l, tag, lp, done);
-                            continue;
-                        }
-                        None => {
-                            exhausted = true;
-                            break;
-                        }
+                    let Some((tag, lp)) = next() else {
+                        break;
+                    };
+                    // A loop of another shape meeting an empty batch reshapes it,
+                    // so that an odd first loop does not send all the others
+                    // to the scalar plant.
+                    if !batch.fits(&lp)
+                        && batch.occupants.iter().all(Option::is_none)
+                        && let Ok(b) = Lanes::<K>::new(&lp)
+                    {
+                        batch = b;
+                        q.resize(batch.plant.nv(), 0.0);
+                        qd.resize(batch.plant.nv(), 0.0);
                     }
+                    batch.admit(l, tag, lp, done);
+                    continue;
                 }
                 let o = batch.occupants[l].as_mut().expect("the lane is taken");
                 // The plant holds the lane's state, as `simulate`'s does at

@@ -334,9 +334,16 @@ fn every_tick_path_of_the_batched_controllers_equals_simulate() {
 /// `simulate`'s outcome, final state and estimate.
 #[test]
 fn a_stream_refills_its_lanes_and_every_loop_equals_simulate() {
+    stream_equals_simulate(8);
+    // An odd first loop shapes the batch; once it is done the others
+    // reshape it instead of all running alone.
+    stream_equals_simulate(0);
+}
+
+fn stream_equals_simulate(odd: usize) {
     let make = || {
         let mut t: Vec<Setup> = trials().into_iter().chain(tick_paths()).collect();
-        t[8].config.plant_rate = 5_000.0;
+        t[odd].config.plant_rate = 5_000.0;
         t[9].config.record_every = Some(0);
         t
     };

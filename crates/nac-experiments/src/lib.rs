@@ -36,8 +36,8 @@ pub use realism::{
     FrictionLawSpec, JointAdaptationSpec, JointMode, JointValues, PerJoint, PlantSpec, SensingSpec, TorqueLimits,
 };
 pub use runner::{
-    BATCH_WIDTHS, FieldDifference, RunOptions, RunReport, Shard, default_batch, differing_fields, experiment_dir,
-    merge, run,
+    BATCH_WIDTHS, DEFAULT_AHEAD, FieldDifference, RunOptions, RunReport, Shard, default_batch, differing_fields,
+    experiment_dir, merge, run,
 };
 pub use spec::{
     Adapted, Cases, ControllerSpec, Experiment, GainSpec, PayloadSpec, ShapeSpec, SimSpec, TrajectoryJoints,

@@ -72,7 +72,15 @@ pub struct RunOptions {
     /// Stop after writing this many new trials, dropping whatever else has
     /// been computed, as an interruption would (for tests of resume).
     pub max_new_trials: Option<usize>,
+    /// How far the workers may run ahead of the writer, in trials per lane
+    /// of their batches (`None`: [`DEFAULT_AHEAD`]): the bound on the
+    /// finished trials waiting for an earlier one, which an interruption
+    /// loses. Never changes a file.
+    pub ahead: Option<usize>,
 }
+
+/// [`RunOptions::ahead`] by default: 16 trials per lane.
+pub const DEFAULT_AHEAD: usize = 16;
 
 /// The batch width used when [`RunOptions::batch`] is `None`: the width
 /// that suits the machine's SIMD registers, 8 with AVX-512 and 4 otherwise
@@ -155,8 +163,10 @@ pub fn experiment_dir(out: &Path, exp: &Experiment, shard: Option<Shard>) -> Pat
 /// Runs `exp` on the true model `robot`, writing under `out`. Trials already
 /// in the folder's `trials.csv` are kept and skipped; the rest run on
 /// `options.threads` rayon workers and are written in enumeration order as
-/// they finish, so an interrupted run loses at most the trials in flight and
-/// a rerun completes it to exactly the same files. `progress(done, total)` is
+/// they finish, so an interrupted run loses at most the trials in flight
+/// and those finished after the oldest of them (no more than
+/// [`RunOptions::ahead`] per lane of the workers' batches), and a rerun
+/// completes it to exactly the same files. `progress(done, total)` is
 /// called after each trial is written.
 ///
 /// # Errors
@@ -223,38 +233,58 @@ pub fn run(
     let n_write = options.max_new_trials.map_or(n_todo, |m| m.min(n_todo));
     let stop = AtomicBool::new(false);
     // The trials are handed out one at a time in order, each worker
-    // streaming them through its batch's lanes as lanes free up, so a
-    // result waits only for the earlier trials still in flight, a few per
-    // worker (more only while one trial outlasts several shorter ones
-    // after it): an interrupted run loses only those. A trial's numbers do
+    // streaming them through its batch's lanes as lanes free up. A result
+    // waits in the reorder buffer below for the earlier trials still in
+    // flight; no trial is handed out more than `ahead` lane-loads past the
+    // first one not yet written, so however unequal the trials' lengths
+    // the buffer stays short and an interrupted run loses at most that
+    // many finished trials besides the ones in flight. (A lane then waits
+    // until the trial holding the writer back ends.) A trial's numbers do
     // not depend on its lane or neighbours (the batched plant is
     // bit-identical per lane), so neither the width nor the thread count
     // changes a file.
+    let window = options.ahead.unwrap_or(DEFAULT_AHEAD).max(1) * width * pool.current_num_threads();
     let next_trial = AtomicUsize::new(0);
+    let written_so_far = AtomicUsize::new(0);
     let mut written = 0;
     let result = std::thread::scope(|scope| -> Result<(), ExperimentError> {
-        let (stop, next_trial, trial_at) = (&stop, &next_trial, &trial_at);
+        let (stop, next_trial, written_so_far, trial_at) = (&stop, &next_trial, &written_so_far, &trial_at);
         scope.spawn(move || {
             pool.scope(|s| {
                 for _ in 0..pool.current_num_threads() {
                     let tx = tx.clone();
                     s.spawn(move |_| {
-                        // Positions relative to the first trial not yet done.
+                        // Positions relative to the first trial not yet done;
+                        // none while the window past the writer is full.
                         let mut next = || {
-                            if stop.load(Ordering::Relaxed) {
+                            let ahead = next_trial.load(Ordering::Relaxed);
+                            if stop.load(Ordering::Relaxed)
+                                || ahead >= n_todo
+                                || ahead >= written_so_far.load(Ordering::Relaxed) + window
+                            {
                                 return None;
                             }
                             let pos = next_trial.fetch_add(1, Ordering::Relaxed);
                             (pos < n_todo).then(|| (pos, trial_at(skipped + pos)))
                         };
-                        // The receiver only goes away on error or
-                        // interruption; then the rest is moot.
+                        // After an error or an interruption the writer stops
+                        // reading (and sets `stop`): then the rest is moot.
                         let mut done = |pos, out| {
                             if tx.send((pos, out)).is_err() {
                                 stop.store(true, Ordering::Relaxed);
                             }
                         };
-                        run_trials(width, exp, robot, &mut next, &mut done);
+                        // The stream ends when this worker's lanes are empty
+                        // and nothing can be handed out: for good, or until
+                        // the writer catches up with a trial of the other
+                        // workers.
+                        loop {
+                            run_trials(width, exp, robot, &mut next, &mut done);
+                            if stop.load(Ordering::Relaxed) || next_trial.load(Ordering::Relaxed) >= n_todo {
+                                break;
+                            }
+                            std::thread::sleep(std::time::Duration::from_millis(1));
+                        }
                     });
                 }
             });
@@ -272,6 +302,7 @@ pub fn run(
             {
                 writer.write(&rows(&exp.name, &out, exp.is_realistic())).inspect_err(|_| halt())?;
                 written += 1;
+                written_so_far.store(written, Ordering::Relaxed);
                 progress(skipped + written, total);
             }
             if written == n_write {

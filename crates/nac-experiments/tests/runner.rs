@@ -108,11 +108,15 @@ fn trials_of_unequal_lengths_stream_through_the_lanes_to_the_same_files() {
     let ticks: std::collections::BTreeSet<&str> =
         want[0].lines().skip(1).map(|l| l.rsplit(',').next().unwrap()).collect();
     assert!(ticks.len() >= 5, "trials end at {ticks:?} ticks");
-    for (threads, width) in [(1, 4), (2, 4), (1, 8), (2, 8)] {
-        let out = tmp(&format!("uneven-{threads}-{width}"));
-        let r = run_to(&exp, &out, &RunOptions { threads, batch: Some(width), ..RunOptions::default() });
+    // With the workers held one trial per lane ahead of the writer, lanes
+    // wait for the writer and streams end and start again: the same files.
+    for (threads, width, ahead) in
+        [(1, 4, None), (2, 4, None), (1, 8, None), (2, 8, None), (2, 4, Some(1)), (1, 1, Some(1))]
+    {
+        let out = tmp(&format!("uneven-{threads}-{width}-{ahead:?}"));
+        let r = run_to(&exp, &out, &RunOptions { threads, batch: Some(width), ahead, ..RunOptions::default() });
         assert_eq!(r.ran, 40);
-        assert_eq!(files(&out.join("uneven")), want, "threads {threads}, width {width}");
+        assert_eq!(files(&out.join("uneven")), want, "threads {threads}, width {width}, ahead {ahead:?}");
     }
 }
 
