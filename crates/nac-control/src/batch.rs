@@ -447,11 +447,11 @@ pub fn simulate_batch<const K: usize>(
 /// whatever the width and whatever the other lanes hold.
 ///
 /// The first loop handed out whose batch can be built (valid rates) fixes
-/// the batch's robot structure, rates and integrator, until a loop of
-/// another shape finds every lane empty and reshapes it; a loop that does
-/// not share them while other lanes are busy runs on the scalar plant
+/// the batch's robot structure, rates and integrator for the whole
+/// stream; a loop that does not share them runs on the scalar plant
 /// ([`simulate`](crate::simulate)) when it comes, while the lanes wait, so
-/// every loop is run. An error of a
+/// every loop is run (a stream is meant for loops of one shape: after an
+/// odd first loop, all the others run alone). An error of a
 /// loop's settings (as `simulate` would return it) is handed to `done` in
 /// its place. Each outcome's `wall_seconds` is the time its lane held it
 /// divided by the width.
@@ -594,17 +594,6 @@ fn stream<const K: usize>(
                     let Some((tag, lp)) = next() else {
                         break;
                     };
-                    // A loop of another shape meeting an empty batch reshapes it,
-                    // so that an odd first loop does not send all the others
-                    // to the scalar plant.
-                    if !batch.fits(&lp)
-                        && batch.occupants.iter().all(Option::is_none)
-                        && let Ok(b) = Lanes::<K>::new(&lp)
-                    {
-                        batch = b;
-                        q.resize(batch.plant.nv(), 0.0);
-                        qd.resize(batch.plant.nv(), 0.0);
-                    }
                     batch.admit(l, tag, lp, done);
                     continue;
                 }

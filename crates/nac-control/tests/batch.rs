@@ -335,8 +335,8 @@ fn every_tick_path_of_the_batched_controllers_equals_simulate() {
 #[test]
 fn a_stream_refills_its_lanes_and_every_loop_equals_simulate() {
     stream_equals_simulate(8);
-    // An odd first loop shapes the batch; once it is done the others
-    // reshape it instead of all running alone.
+    // An odd first loop shapes the batch, and the others run alone: the
+    // same outcomes.
     stream_equals_simulate(0);
 }
 
