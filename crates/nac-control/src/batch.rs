@@ -40,6 +40,8 @@ pub struct BatchPlant<const K: usize> {
     integrator: Integrator,
     friction: [PlantFriction; K],
     has_friction: [bool; K],
+    /// Each lane's `v_eps` (1 where the lane has no friction).
+    sign_velocity: Lane<K>,
     fv: Vec<Lane<K>>,
     fc: Vec<Lane<K>>,
     lanes: usize,
@@ -81,6 +83,7 @@ impl<const K: usize> BatchPlant<K> {
             integrator,
             friction: [PlantFriction::default(); K],
             has_friction: [false; K],
+            sign_velocity: Lane::splat(1.0),
             fv: z(),
             fc: z(),
             lanes: plants.len(),
@@ -130,6 +133,7 @@ impl<const K: usize> BatchPlant<K> {
     fn load_joints_and_state(&mut self, l: usize, p: &Plant) {
         self.friction[l] = *p.friction();
         self.has_friction[l] = p.has_friction();
+        self.sign_velocity.0[l] = if p.has_friction() { p.friction().sign_velocity } else { 1.0 };
         for j in 0..self.nv() {
             let jp = p.model().joint_params(j);
             self.fv[j].0[l] = jp.viscous;
@@ -219,15 +223,31 @@ impl<const K: usize> BatchPlant<K> {
         let (q, qd) = if tmp { (&self.q_tmp, &self.v_tmp) } else { (&self.q, &self.qd) };
         let any_friction = self.has_friction.iter().any(|&f| f);
         if any_friction {
-            for j in 0..n {
-                for l in 0..K {
-                    let u = self.tau[j].0[l];
-                    self.net[j].0[l] = if self.has_friction[l] {
-                        u - self.friction[l].torque(self.fv[j].0[l], self.fc[j].0[l], qd[j].0[l])
-                    } else {
-                        u
-                    };
+            // Without a Stribeck effect in any lane, the lanes' friction
+            // torques as lane vectors; else lane by lane.
+            let stribeck = (0..K).any(|l| self.has_friction[l] && self.friction[l].stiction_ratio != 1.0);
+            if stribeck {
+                for j in 0..n {
+                    for l in 0..K {
+                        let u = self.tau[j].0[l];
+                        self.net[j].0[l] = if self.has_friction[l] {
+                            u - self.friction[l].torque(self.fv[j].0[l], self.fc[j].0[l], qd[j].0[l])
+                        } else {
+                            u
+                        };
+                    }
                 }
+            } else {
+                let op = NetTorques {
+                    qd,
+                    tau: &self.tau,
+                    fv: &self.fv,
+                    fc: &self.fc,
+                    sign_velocity: self.sign_velocity,
+                    has_friction: self.has_friction,
+                    net: &mut self.net,
+                };
+                nac_multibody::batch::dispatch::<K, _>(op);
             }
         }
         let tau = if any_friction { &self.net } else { &self.tau };
@@ -294,6 +314,49 @@ impl<const K: usize> BatchPlant<K> {
             }
         }
         failed
+    }
+}
+
+/// `u - tau_f(qd)` of every lane whose plant has friction (`u` elsewhere),
+/// with no Stribeck effect in any lane: [`PlantFriction::torque`]'s
+/// operations as lane vectors, `fv qd + fc s(qd / v_eps)`, the smooth sign
+/// `tanh` only for the lanes where it is not `+-1`
+/// ([`nac_multibody::saturating_tanh`]), so the same bits as the plant's.
+struct NetTorques<'a, const K: usize> {
+    qd: &'a [Lane<K>],
+    tau: &'a [Lane<K>],
+    fv: &'a [Lane<K>],
+    fc: &'a [Lane<K>],
+    sign_velocity: Lane<K>,
+    has_friction: [bool; K],
+    net: &'a mut [Lane<K>],
+}
+
+impl<const K: usize> pulp::WithSimd for NetTorques<'_, K> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self { qd, tau, fv, fc, sign_velocity, has_friction, net } = self;
+        for ((((net, &qd), &u), &fv), &fc) in net.iter_mut().zip(qd).zip(tau).zip(fv).zip(fc) {
+            let x = qd / sign_velocity;
+            let mut sign = x.map(|x| 1f64.copysign(x));
+            // Where `tanh` is not `+-1` (NaN included), as in `saturating_tanh`.
+            let live: [bool; K] = std::array::from_fn(|l| {
+                let x = x.0[l];
+                x.is_nan() || x.abs() < nac_multibody::TANH_SATURATION
+            });
+            if live.contains(&true) {
+                for l in (0..K).filter(|&l| live[l]) {
+                    sign.0[l] = x.0[l].tanh();
+                }
+            }
+            let torque = fv * qd + fc * sign;
+            let with = u - torque;
+            for l in 0..K {
+                net.0[l] = if has_friction[l] { with.0[l] } else { u.0[l] };
+            }
+        }
     }
 }
 

@@ -38,7 +38,7 @@
 
 use crate::ControlError;
 use nac_multibody::batch::SingleLaneAba;
-use nac_multibody::{Data, DynamicsError, Model, kinetic_energy, potential_energy};
+use nac_multibody::{Data, DynamicsError, Model, kinetic_energy, potential_energy, saturating_tanh};
 
 /// Which state the dynamics are evaluated at.
 #[derive(Clone, Copy)]
@@ -112,11 +112,23 @@ impl PlantFriction {
 
     /// The friction torque of one joint with coefficients `fv`, `fc` at
     /// velocity `qd`.
+    ///
+    /// Evaluated at every substep of the plant, so two shortcuts with the
+    /// same bits: without a Stribeck effect (`r_s = 1`, the default) the
+    /// level is `fc` (the formula's `fc (1 + 0 e^(-x^2))` is exactly that
+    /// for a finite or infinite `qd`, and a NaN `qd` makes the torque NaN
+    /// either way), and the smooth sign is
+    /// [`nac_multibody::saturating_tanh`], which skips `tanh` where it is
+    /// `+-1` (`|qd| >= 20 v_eps`, 0.2 rad/s by default).
     #[inline]
     pub fn torque(&self, fv: f64, fc: f64, qd: f64) -> f64 {
-        let x = qd / self.stribeck_velocity;
-        let level = fc * (1.0 + (self.stiction_ratio - 1.0) * (-x * x).exp());
-        fv * qd + level * (qd / self.sign_velocity).tanh()
+        let level = if self.stiction_ratio == 1.0 {
+            fc
+        } else {
+            let x = qd / self.stribeck_velocity;
+            fc * (1.0 + (self.stiction_ratio - 1.0) * (-x * x).exp())
+        };
+        fv * qd + level * saturating_tanh(qd / self.sign_velocity)
     }
 }
 

@@ -21,7 +21,9 @@ fn random_truth(rng: &mut ChaCha8Rng, friction: bool) -> Model {
     let (mut m, _) = perturbed_estimate(&wam(), &links(), 0.3, rng);
     for j in 0..7 {
         let p = JointParams {
-            armature: rng.random_range(0.0..0.3),
+            // Not too light: the open-loop PD of `plants_agree` (damping 4 N m s/rad,
+            // torque held 1 ms) is unstable on a joint much lighter than this.
+            armature: rng.random_range(0.05..0.3),
             viscous: if friction { rng.random_range(0.0..1.0) } else { 0.0 },
             coulomb: if friction { rng.random_range(0.0..1.5) } else { 0.0 },
         };
@@ -33,15 +35,28 @@ fn random_truth(rng: &mut ChaCha8Rng, friction: bool) -> Model {
 /// Open loop with a PD pull towards a random posture, recomputed per lane
 /// every millisecond (so the state stays bounded for the whole run):
 /// lane by lane the batch must reproduce the scalar plant exactly.
-fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f64, seed: u64) {
+///
+/// Lanes with friction take their own smooth-sign width; with `stribeck`,
+/// lane 2 (of every four) also a Stribeck effect (which sends the batch's friction
+/// lane by lane, while without it the lanes' torques are lane vectors).
+fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f64, seed: u64, stribeck: bool) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n = 7;
     let mut scalar: Vec<Plant> = (0..lanes)
         .map(|l| {
             let mut p = Plant::new(random_truth(&mut rng, l % 2 == 0), integrator);
+            let stiction_ratio = if stribeck && l % 4 == 2 { 1.5 } else { 1.0 };
+            let mut sign_velocity = 0.01 + 0.01 * l as f64;
+            p.set_friction(PlantFriction { sign_velocity, stiction_ratio, ..PlantFriction::default() }).unwrap();
             let q0: Vec<f64> = (0..n).map(|_| rng.random_range(-1.5..1.5)).collect();
             let qd0: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
             p.reset(&q0, &qd0).unwrap();
+            // Widen the smooth sign until the explicit steps are stable
+            // (the random armatures can make a joint very light).
+            while p.friction_stiffness(1e-4).unwrap() > 0.25 {
+                sign_velocity *= 2.0;
+                p.set_friction(PlantFriction { sign_velocity, stiction_ratio, ..PlantFriction::default() }).unwrap();
+            }
             p
         })
         .collect();
@@ -58,7 +73,7 @@ fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f
             }
             batch.set_torque(l, &u);
             for _ in 0..10 {
-                p.step(&u, 1e-4).unwrap();
+                p.step(&u, 1e-4).unwrap_or_else(|e| panic!("lane {l} tick {tick}: {e} q {:?} qd {:?}", p.q(), p.qd()));
             }
         }
         for _ in 0..10 {
@@ -82,15 +97,21 @@ fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f
 
 #[test]
 fn batched_and_scalar_plants_agree_per_lane_over_a_20_s_trial() {
-    plants_agree::<4>(Integrator::SemiImplicitEuler, 3, 20.0, 1);
+    plants_agree::<4>(Integrator::SemiImplicitEuler, 3, 20.0, 1, false);
+}
+
+#[test]
+fn batched_friction_with_a_stribeck_lane_agrees_per_lane() {
+    plants_agree::<4>(Integrator::SemiImplicitEuler, 4, 5.0, 6, true);
+    plants_agree::<8>(Integrator::Rk4, 6, 0.5, 7, true);
 }
 
 #[test]
 fn batched_rk4_agrees_for_every_width() {
-    plants_agree::<1>(Integrator::Rk4, 1, 0.5, 2);
-    plants_agree::<2>(Integrator::Rk4, 2, 0.5, 3);
-    plants_agree::<8>(Integrator::Rk4, 5, 1.0, 4);
-    plants_agree::<8>(Integrator::SemiImplicitEuler, 8, 1.0, 5);
+    plants_agree::<1>(Integrator::Rk4, 1, 0.5, 2, false);
+    plants_agree::<2>(Integrator::Rk4, 2, 0.5, 3, false);
+    plants_agree::<8>(Integrator::Rk4, 5, 1.0, 4, false);
+    plants_agree::<8>(Integrator::SemiImplicitEuler, 8, 1.0, 5, false);
 }
 
 /// One closed-loop trial: plant, controller, reference, configuration.

@@ -243,6 +243,34 @@ fn plant_friction_follows_its_formula() {
 }
 
 #[test]
+fn plant_friction_shortcuts_give_the_formulas_bits() {
+    // `torque` skips the Stribeck exponential when `r_s = 1` and `tanh` where
+    // it saturates; over speeds from rest to far past saturation, with and
+    // without the Stribeck effect, the bits must be the formula's.
+    for f in
+        [PlantFriction::default(), PlantFriction { sign_velocity: 0.02, stiction_ratio: 1.5, stribeck_velocity: 0.1 }]
+    {
+        let formula = |fv: f64, fc: f64, qd: f64| {
+            let x = qd / f.stribeck_velocity;
+            fv * qd + fc * (1.0 + (f.stiction_ratio - 1.0) * (-x * x).exp()) * (qd / f.sign_velocity).tanh()
+        };
+        let mut qd = 1e-9;
+        while qd < 50.0 {
+            for v in [qd, -qd] {
+                for (fv, fc) in [(0.9, 0.773), (0.0, 1.606), (0.05, 0.0)] {
+                    assert_eq!(f.torque(fv, fc, v).to_bits(), formula(fv, fc, v).to_bits(), "{f:?} at {v:e}");
+                }
+            }
+            qd *= 1.0007;
+        }
+        for v in [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(f.torque(0.9, 0.773, v).to_bits(), formula(0.9, 0.773, v).to_bits(), "{f:?} at {v:e}");
+        }
+        assert!(f.torque(0.9, 0.773, f64::NAN).is_nan());
+    }
+}
+
+#[test]
 fn saturation_clips_and_is_counted() {
     let truth = wam();
     let mut plant = Plant::new(truth.clone(), Integrator::SemiImplicitEuler);

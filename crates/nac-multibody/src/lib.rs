@@ -53,7 +53,7 @@ pub use algorithms::coriolis::coriolis_matrix;
 pub use algorithms::crba::crba;
 pub use algorithms::energy::{kinetic_energy, potential_energy};
 pub use algorithms::filtered::FilteredRegressor;
-pub use algorithms::friction::{SignFunction, friction_torques, joint_regressor};
+pub use algorithms::friction::{SignFunction, TANH_SATURATION, friction_torques, joint_regressor, saturating_tanh};
 pub use algorithms::gravity::gravity_torques;
 pub use algorithms::kinematics::{ReferenceFrame, forward_kinematics, frame_jacobian, frame_pose};
 pub use algorithms::mass_solve::mass_matrix_solve;

@@ -50,7 +50,7 @@ impl SignFunction {
                     0.0
                 }
             }
-            SignFunction::Tanh { velocity_scale } => (x / velocity_scale).tanh(),
+            SignFunction::Tanh { velocity_scale } => saturating_tanh(x / velocity_scale),
         }
     }
 
@@ -67,6 +67,26 @@ impl SignFunction {
             _ => Ok(()),
         }
     }
+}
+
+/// Beyond this magnitude `tanh` is `+-1` in double precision: `1 - tanh(x)`
+/// is about `2 e^(-2x)`, below half the spacing of the doubles under 1
+/// (`2^-54`) from `x = 19.06` on, so the correctly rounded value is 1. The
+/// margin to 20 keeps the shortcut exact for a libm within one unit of the
+/// last place (glibc's and musl's return 1 from about 19.1 on; tested).
+pub const TANH_SATURATION: f64 = 20.0;
+
+/// `tanh(x)`, without evaluating it where its value is `+-1` in doubles
+/// (`|x| >= TANH_SATURATION`): the same number as `x.tanh()` for every `x`
+/// (NaN included), at the cost of a comparison where the smooth signs of
+/// friction laws spend most of their time. A smooth sign `tanh(qd / w)`
+/// with a narrow `w` saturates at small speeds (`|qd| >= 20 w`), so a
+/// plant's friction evaluated at every substep calls the library `tanh`
+/// only near rest.
+#[inline]
+pub fn saturating_tanh(x: f64) -> f64 {
+    // NaN fails the comparison and goes to `tanh`, which returns it.
+    if x.abs() >= TANH_SATURATION { 1f64.copysign(x) } else { x.tanh() }
 }
 
 /// The friction torques `tau_f,j = Fv_j qd_j + Fc_j s(qd_j)` of the model's
@@ -135,5 +155,25 @@ mod tests {
         assert!(SignFunction::Tanh { velocity_scale: 0.0 }.validate().is_err());
         assert!(SignFunction::Tanh { velocity_scale: f64::NAN }.validate().is_err());
         assert!(t.validate().is_ok());
+    }
+
+    #[test]
+    fn the_saturating_tanh_is_the_library_tanh() {
+        // Dense in the range where the library computes a value, both sides
+        // of the threshold, and far out: the shortcut must not change a bit.
+        let mut x = 0.0f64;
+        while x < 60.0 {
+            for v in [x, -x] {
+                assert_eq!(saturating_tanh(v).to_bits(), v.tanh().to_bits(), "tanh({v:e})");
+            }
+            x += if x < 18.0 { 1.0 / 64.0 } else { 1.0 / 4096.0 };
+        }
+        for v in [TANH_SATURATION, f64::MAX, f64::INFINITY, 1e300, -0.0, f64::MIN_POSITIVE] {
+            assert_eq!(saturating_tanh(v).to_bits(), v.tanh().to_bits(), "tanh({v:e})");
+            assert_eq!(saturating_tanh(-v).to_bits(), (-v).tanh().to_bits(), "tanh({:e})", -v);
+        }
+        assert!(saturating_tanh(f64::NAN).is_nan());
+        // Just below the threshold the library's value is already 1.
+        assert_eq!(19.5f64.tanh(), 1.0);
     }
 }
