@@ -35,6 +35,7 @@
 //! `G(phi)^-1 b = f^-1(P f^*(b) P)`. Remark 2 then reads
 //! `D(P || P + dP) = 1/2 g_P(dP, dP) + O(|dP|^3)`.
 
+mod columns;
 mod divergence;
 mod error;
 mod fmap;

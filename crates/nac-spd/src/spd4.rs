@@ -3,6 +3,8 @@
 //! allocates.
 
 use crate::SpdError;
+use crate::columns::product;
+use crate::update::dispatch_four_wide;
 use nac_spatial::Mat4;
 
 /// The Cholesky factor `L` (lower-triangular, positive diagonal) of a
@@ -183,6 +185,30 @@ impl Cholesky4 {
 /// double precision). Used by the exponential retraction of the natural law,
 /// where the argument is usually small and degree 3 or 5 suffices.
 pub fn expm4(a: &Mat4) -> Mat4 {
+    dispatch_four_wide(Expm4 { a })
+}
+
+/// [`expm4`] for pulp's dispatch.
+struct Expm4<'a> {
+    a: &'a Mat4,
+}
+
+impl pulp::WithSimd for Expm4<'_> {
+    type Output = Mat4;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Mat4 {
+        expm4_in(simd, self.a)
+    }
+}
+
+/// [`expm4`] inside a caller's pulp dispatch: the products four-wide
+/// ([`crate::columns::product`]) and the Pade quotient by [`lu_solve4`],
+/// both the same operations in the same order as the nalgebra expressions
+/// they replace (`x * y`, `(v - u).lu().solve(&(v + u))`), so the same bits
+/// on every instruction set (tested against those expressions).
+#[inline(always)]
+pub(crate) fn expm4_in<S: pulp::Simd>(simd: S, a: &Mat4) -> Mat4 {
     const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
     const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
     const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
@@ -205,26 +231,110 @@ pub fn expm4(a: &Mat4) -> Mat4 {
         (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
     };
     let x = a * 2f64.powi(-squarings);
-    let x2 = x * x;
+    let x2 = product(simd, &x, &x);
     // U = x * sum_k b_(2k+1) x^(2k), V = sum_k b_(2k) x^(2k).
     let mut u_even = Mat4::identity() * coeffs[1];
     let mut v = Mat4::identity() * coeffs[0];
     let mut power = Mat4::identity();
     let mut k = 2;
     while k < coeffs.len() {
-        power *= x2;
+        power = product(simd, &power, &x2);
         v += power * coeffs[k];
         if k + 1 < coeffs.len() {
             u_even += power * coeffs[k + 1];
         }
         k += 2;
     }
-    let u = x * u_even;
-    let mut r = (v - u).lu().solve(&(v + u)).unwrap_or_else(|| Mat4::from_element(f64::NAN));
+    let u = product(simd, &x, &u_even);
+    let mut r = lu_solve4(&(v - u), &(v + u)).unwrap_or_else(|| Mat4::from_element(f64::NAN));
     for _ in 0..squarings {
-        r = r * r;
+        r = product(simd, &r, &r);
     }
     r
+}
+
+/// `a^-1 b` by LU factorisation with partial pivoting, or `None` when a
+/// pivot is zero: nalgebra's `a.lu().solve(b)` for 4x4 matrices, operation
+/// for operation (its `LU::new`, `permute_rows`,
+/// `solve_lower_triangular_with_diag_mut` and `solve_upper_triangular_mut`
+/// in nalgebra 0.35), without its generic views. Each pivot is the first
+/// entry of largest magnitude on or below the diagonal; a zero pivot skips
+/// its elimination step (and then fails the solve), as there.
+///
+/// The right-hand side is kept by rows, one array of its four columns per
+/// row: its columns are solved independently by the same operations, so
+/// the loops over them vectorise.
+#[inline(always)]
+fn lu_solve4(a: &Mat4, b: &Mat4) -> Option<Mat4> {
+    // `m[c][r]` is entry `(r, c)`: column-major, as nalgebra stores it.
+    let mut m = a.data.0;
+    let mut pivots = [0usize; 4];
+    for i in 0..4 {
+        let mut piv = i;
+        let mut largest = m[i][i].abs();
+        for r in (i + 1)..4 {
+            if m[i][r].abs() > largest {
+                largest = m[i][r].abs();
+                piv = r;
+            }
+        }
+        pivots[i] = piv;
+        let diag = m[i][piv];
+        if diag == 0.0 {
+            continue;
+        }
+        if piv != i {
+            for col in &mut m {
+                col.swap(i, piv);
+            }
+        }
+        let inv_diag = 1.0 / diag;
+        for r in (i + 1)..4 {
+            m[i][r] *= inv_diag;
+        }
+        for c in (i + 1)..4 {
+            let p = m[c][i];
+            for r in (i + 1)..4 {
+                m[c][r] -= p * m[i][r];
+            }
+        }
+    }
+    // Rows of `b`, permuted as the factorisation's rows were.
+    let bc = &b.data.0;
+    let mut x: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| bc[c][r]));
+    for (i, &piv) in pivots.iter().enumerate() {
+        // (A zero pivot is the largest magnitude of its column, so `piv`
+        // is `i` there: nalgebra records no swap for it either.)
+        if piv != i {
+            x.swap(i, piv);
+        }
+    }
+    // L y = P b, unit diagonal.
+    for i in 0..3 {
+        for r in (i + 1)..4 {
+            let l = m[i][r];
+            for c in 0..4 {
+                x[r][c] -= x[i][c] * l;
+            }
+        }
+    }
+    // U x = y.
+    for i in (0..4).rev() {
+        let d = m[i][i];
+        if d == 0.0 {
+            return None;
+        }
+        for c in 0..4 {
+            x[i][c] /= d;
+        }
+        for r in 0..i {
+            let u = m[i][r];
+            for c in 0..4 {
+                x[r][c] -= x[i][c] * u;
+            }
+        }
+    }
+    Some(Mat4::from_fn(|r, c| x[r][c]))
 }
 
 /// Eigenvalues (ascending) and orthonormal eigenvectors (as columns, in the
@@ -431,6 +541,127 @@ pub(crate) mod tests {
             assert!((e[(k, k)] - x.exp()).abs() < 1e-13 * x.exp());
         }
         assert!(expm4(&Mat4::from_element(f64::INFINITY)).iter().all(|x| x.is_nan()));
+    }
+
+    /// [`expm4`] as first written, with nalgebra's products and LU: the
+    /// oracle of the four-wide products and [`lu_solve4`].
+    pub(crate) fn expm4_nalgebra(a: &Mat4) -> Mat4 {
+        const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
+        const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
+        const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
+        const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
+        const B9: [f64; 10] = [
+            17643225600.0,
+            8821612800.0,
+            2075673600.0,
+            302702400.0,
+            30270240.0,
+            2162160.0,
+            110880.0,
+            3960.0,
+            90.0,
+            1.0,
+        ];
+        let norm1 = (0..4).map(|c| a.column(c).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+        if !norm1.is_finite() {
+            return Mat4::from_element(f64::NAN);
+        }
+        let (coeffs, squarings): (&[f64], i32) = if norm1 <= THETA[0] {
+            (&B3, 0)
+        } else if norm1 <= THETA[1] {
+            (&B5, 0)
+        } else if norm1 <= THETA[2] {
+            (&B7, 0)
+        } else if norm1 <= THETA[3] {
+            (&B9, 0)
+        } else {
+            (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
+        };
+        let x = a * 2f64.powi(-squarings);
+        let x2 = x * x;
+        let mut u_even = Mat4::identity() * coeffs[1];
+        let mut v = Mat4::identity() * coeffs[0];
+        let mut power = Mat4::identity();
+        let mut k = 2;
+        while k < coeffs.len() {
+            power *= x2;
+            v += power * coeffs[k];
+            if k + 1 < coeffs.len() {
+                u_even += power * coeffs[k + 1];
+            }
+            k += 2;
+        }
+        let u = x * u_even;
+        let mut r = (v - u).lu().solve(&(v + u)).unwrap_or_else(|| Mat4::from_element(f64::NAN));
+        for _ in 0..squarings {
+            r = r * r;
+        }
+        r
+    }
+
+    fn same_bits(a: &Mat4, b: &Mat4) -> bool {
+        a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+
+        #[test]
+        fn expm_gives_the_nalgebra_expressions_bits(entries in proptest::array::uniform16(-1.0..1.0f64), scale in -14.0..8.0f64, zeros in 0u16..u16::MAX) {
+            // General and symmetric arguments, norms from 1e-4 to about 1000
+            // (every Pade degree, with and without squarings), some entries
+            // exactly zero.
+            let mut a = Mat4::from_row_slice(&entries) * 2f64.powf(scale);
+            for k in 0..16 {
+                if zeros >> k & 1 == 1 && k % 3 == 0 {
+                    a[k] = 0.0;
+                }
+            }
+            prop_assert!(same_bits(&expm4(&a), &expm4_nalgebra(&a)), "{}", a);
+            // The baseline instruction set, one number at a time.
+            prop_assert!(same_bits(&expm4_in(pulp::Scalar::new(), &a), &expm4_nalgebra(&a)), "{}", a);
+            let s = (a + a.transpose()) * 0.5;
+            prop_assert!(same_bits(&expm4(&s), &expm4_nalgebra(&s)), "{}", s);
+        }
+
+        #[test]
+        fn lu_solve_gives_nalgebras_bits(a in proptest::array::uniform16(-2.0..2.0f64), b in proptest::array::uniform16(-2.0..2.0f64), zeros in 0u16..u16::MAX) {
+            // Pivoting in every order, and singular matrices (zeroed entries).
+            let mut a = Mat4::from_row_slice(&a);
+            for k in 0..16 {
+                if zeros >> k & 1 == 1 {
+                    a[k] = 0.0;
+                }
+            }
+            let b = Mat4::from_row_slice(&b);
+            let want = a.lu().solve(&b);
+            let got = lu_solve4(&a, &b);
+            prop_assert_eq!(want.is_some(), got.is_some());
+            if let (Some(w), Some(g)) = (want, got) {
+                prop_assert!(same_bits(&w, &g), "{} vs {}", w, g);
+            }
+        }
+    }
+
+    #[test]
+    fn expm_and_lu_edge_cases_give_nalgebras_bits() {
+        let mut cases =
+            vec![Mat4::zeros(), Mat4::identity() * -0.0, Mat4::from_element(1e-300), Mat4::identity() * 700.0];
+        let mut nan = Mat4::identity() * 0.1;
+        nan[(1, 2)] = f64::NAN;
+        cases.push(nan);
+        // A rank-one argument and one whose LU needs every row swap.
+        cases.push(Mat4::from_fn(|r, c| (r + 1) as f64 * (c as f64 - 1.5) * 0.05));
+        cases.push(Mat4::from_fn(|r, c| if r + c == 3 { 0.2 } else { 1e-3 * r as f64 }));
+        for a in &cases {
+            assert!(same_bits(&expm4(a), &expm4_nalgebra(a)), "{a}");
+            let b = Mat4::from_fn(|r, c| (r * 4 + c) as f64 - 7.5);
+            let (want, got) = (a.lu().solve(&b), lu_solve4(a, &b));
+            assert_eq!(want.is_some(), got.is_some(), "{a}");
+            if let (Some(w), Some(g)) = (want, got) {
+                assert!(same_bits(&w, &g), "{a}: {w} vs {g}");
+            }
+        }
     }
 
     #[test]

@@ -18,7 +18,8 @@
 //! metric applied to the natural-gradient velocity `-h P B P`: a geodesic
 //! step. All three agree to first order in `h`.
 
-use crate::spd4::{Cholesky4, expm4};
+use crate::columns::{Columns, column4, mul_columns, product, product4};
+use crate::spd4::{Cholesky4, expm4_in};
 use crate::{Mat4, SpdError};
 
 /// Which discrete step of the natural law to take.
@@ -136,9 +137,6 @@ impl pulp::WithSimd for Congruence<'_> {
     }
 }
 
-/// A 4x4 matrix as its columns.
-type Columns = [[f64; 4]; 4];
-
 /// [`euler_step`] on column arrays, for pulp's dispatch.
 struct EulerStep<'a> {
     p: &'a Columns,
@@ -191,29 +189,6 @@ impl pulp::WithSimd for EulerStep<'_> {
     }
 }
 
-/// Column `j` of `m` as one register (`S` has four lanes).
-#[inline(always)]
-fn column4<S: pulp::Simd>(_simd: S, m: &Columns, j: usize) -> S::f64s {
-    S::as_simd_f64s(&m[j]).0[0]
-}
-
-/// `a b` with one register per column (`S` has four lanes), in nalgebra's
-/// order: column `j` is `((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j`.
-#[inline(always)]
-fn product4<S: pulp::Simd>(simd: S, a: &Columns, b: &Columns) -> Columns {
-    let (a0, a1, a2, a3) = (column4(simd, a, 0), column4(simd, a, 1), column4(simd, a, 2), column4(simd, a, 3));
-    let mut out = [[0.0; 4]; 4];
-    for j in 0..4 {
-        let bj = &b[j];
-        let c = simd.mul_f64s(a0, simd.splat_f64s(bj[0]));
-        let c = simd.add_f64s(simd.mul_f64s(a1, simd.splat_f64s(bj[1])), c);
-        let c = simd.add_f64s(simd.mul_f64s(a2, simd.splat_f64s(bj[2])), c);
-        let c = simd.add_f64s(simd.mul_f64s(a3, simd.splat_f64s(bj[3])), c);
-        S::as_mut_simd_f64s(&mut out[j]).0[0] = c;
-    }
-    out
-}
-
 /// [`euler_step`] one number at a time (CPUs without four-wide vectors).
 #[inline(always)]
 fn euler_step_scalar(p: &Columns, b: &Columns, h: f64) -> Columns {
@@ -230,27 +205,6 @@ fn euler_step_scalar(p: &Columns, b: &Columns, h: f64) -> Columns {
         for r in 0..4 {
             out[j][r] = (m[j][r] + m[r][j]) * 0.5;
         }
-    }
-    out
-}
-
-/// The product of two 4x4 matrices given as column arrays, in nalgebra's
-/// order: column `j` is `((a_0 b_0j + a_1 b_1j) + a_2 b_2j) + a_3 b_3j`.
-#[inline(always)]
-fn mul_columns(a: &Columns, b: &Columns) -> Columns {
-    let mut out = [[0.0; 4]; 4];
-    for j in 0..4 {
-        let bj = &b[j];
-        let mut c = [0.0; 4];
-        for r in 0..4 {
-            c[r] = a[0][r] * bj[0];
-        }
-        for k in 1..4 {
-            for r in 0..4 {
-                c[r] += a[k][r] * bj[k];
-            }
-        }
-        out[j] = c;
     }
     out
 }
@@ -283,11 +237,31 @@ pub fn exact_inverse_step(p: &Mat4, b: &Mat4, h: f64) -> Result<Mat4, SpdError> 
 /// # Errors
 /// [`SpdError::NotPositiveDefinite`] if `P` is not positive-definite.
 pub fn retraction_step(p: &Mat4, b: &Mat4, h: f64) -> Result<Mat4, SpdError> {
-    let c = Cholesky4::try_new(p, "P before the step")?;
-    let l = c.l();
-    let s = symmetrize(&(l.transpose() * b * l));
-    let w = l * expm4(&(s * (-0.5 * h)));
-    Ok(symmetrize(&(w * w.transpose())))
+    dispatch_four_wide(RetractionStep { p, b, h })
+}
+
+/// [`retraction_step`] for pulp's dispatch: the products four-wide where
+/// the CPU has AVX2, bit for bit the nalgebra expression
+/// `symmetrize(&(w * w.transpose()))` with
+/// `w = l * expm4(&(symmetrize(&(l.transpose() * b * l)) * (-0.5 * h)))`
+/// (tested against it).
+struct RetractionStep<'a> {
+    p: &'a Mat4,
+    b: &'a Mat4,
+    h: f64,
+}
+
+impl pulp::WithSimd for RetractionStep<'_> {
+    type Output = Result<Mat4, SpdError>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Result<Mat4, SpdError> {
+        let c = Cholesky4::try_new(self.p, "P before the step")?;
+        let l = c.l();
+        let s = symmetrize(&product(simd, &product(simd, &l.transpose(), self.b), l));
+        let w = product(simd, l, &expm4_in(simd, &(s * (-0.5 * self.h))));
+        Ok(symmetrize(&product(simd, &w, &w.transpose())))
+    }
 }
 
 #[cfg(test)]
@@ -340,6 +314,30 @@ mod tests {
                 let scalar = euler_step_scalar(&p.data.0, &b.data.0, h);
                 assert_same_bits(&Mat4::from_data(nalgebra::ArrayStorage(scalar)), &want);
             }
+        }
+    }
+
+    /// The retraction as first written, with nalgebra's products and LU:
+    /// the oracle of the four-wide [`retraction_step`].
+    fn retraction_step_oracle(p: &Mat4, b: &Mat4, h: f64) -> Result<Mat4, SpdError> {
+        let c = Cholesky4::try_new(p, "P before the step")?;
+        let l = c.l();
+        let s = symmetrize(&(l.transpose() * b * l));
+        let w = l * crate::spd4::tests::expm4_nalgebra(&(s * (-0.5 * h)));
+        Ok(symmetrize(&(w * w.transpose())))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 1000, rng_seed: proptest::test_runner::RngSeed::Fixed(52), ..ProptestConfig::default() })]
+
+        #[test]
+        fn retraction_step_is_bit_identical_to_the_nalgebra_expression(p in spd4(), b in sym4(), scale in -14.0..6.0f64) {
+            // Steps from tiny to large (every Pade degree, with squarings).
+            let h = 2f64.powf(scale);
+            let want = retraction_step_oracle(&p, &b, h).unwrap();
+            assert_same_bits(&retraction_step(&p, &b, h).unwrap(), &want);
+            let scalar = pulp::WithSimd::with_simd(RetractionStep { p: &p, b: &b, h }, pulp::Scalar::new());
+            assert_same_bits(&scalar.unwrap(), &want);
         }
     }
 
