@@ -66,3 +66,25 @@ pub(crate) fn product<S: pulp::Simd>(simd: S, a: &Mat4, b: &Mat4) -> Mat4 {
     let c = if S::F64_LANES == 4 { product4(simd, a, b) } else { mul_columns(a, b) };
     Mat4::from_data(nalgebra::ArrayStorage(c))
 }
+
+/// [`product`] under its own dispatch ([`crate::update::dispatch_four_wide`]),
+/// for callers outside one.
+#[inline]
+pub(crate) fn product_dispatched(a: &Mat4, b: &Mat4) -> Mat4 {
+    crate::update::dispatch_four_wide(Product { a, b })
+}
+
+/// [`product`] for pulp's dispatch.
+struct Product<'a> {
+    a: &'a Mat4,
+    b: &'a Mat4,
+}
+
+impl pulp::WithSimd for Product<'_> {
+    type Output = Mat4;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Mat4 {
+        product(simd, self.a, self.b)
+    }
+}

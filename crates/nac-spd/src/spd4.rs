@@ -3,7 +3,7 @@
 //! allocates.
 
 use crate::SpdError;
-use crate::columns::product;
+use crate::columns::{product, product_dispatched};
 use crate::update::dispatch_four_wide;
 use nac_spatial::Mat4;
 
@@ -154,7 +154,8 @@ impl Cholesky4 {
     #[inline]
     pub fn inverse(&self) -> Mat4 {
         let linv = self.l_solve(&Mat4::identity());
-        let inv = linv.transpose() * linv;
+        // `linv^T linv`, bit for bit nalgebra's product, four-wide.
+        let inv = product_dispatched(&linv.transpose(), &linv);
         (inv + inv.transpose()) * 0.5
     }
 
@@ -640,6 +641,19 @@ pub(crate) mod tests {
             if let (Some(w), Some(g)) = (want, got) {
                 prop_assert!(same_bits(&w, &g), "{} vs {}", w, g);
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 500, rng_seed: proptest::test_runner::RngSeed::Fixed(9), ..ProptestConfig::default() })]
+
+        #[test]
+        fn cholesky_inverse_gives_the_nalgebra_expressions_bits(a in spd4(), scale in -20..20i32) {
+            let a = a * 2f64.powi(scale);
+            let c = Cholesky4::new(&a).unwrap();
+            let linv = c.l_solve(&Mat4::identity());
+            let inv = linv.transpose() * linv;
+            prop_assert!(same_bits(&c.inverse(), &((inv + inv.transpose()) * 0.5)));
         }
     }
 
