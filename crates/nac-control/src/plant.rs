@@ -114,12 +114,13 @@ impl PlantFriction {
     /// velocity `qd`.
     ///
     /// Evaluated at every substep of the plant, so two shortcuts with the
-    /// same bits: without a Stribeck effect (`r_s = 1`, the default) the
-    /// level is `fc` (the formula's `fc (1 + 0 e^(-x^2))` is exactly that
-    /// for a finite or infinite `qd`, and a NaN `qd` makes the torque NaN
-    /// either way), and the smooth sign is
+    /// formula's bits for parameters that pass [`PlantFriction::validate`]
+    /// (as a [`Plant`]'s do): without a Stribeck effect (`r_s = 1`, the
+    /// default) the level is `fc` (the formula's `fc (1 + 0 e^(-x^2))` is
+    /// exactly that for a finite or infinite `qd`, and a NaN `qd` makes the
+    /// torque NaN either way), and the smooth sign is
     /// [`nac_multibody::saturating_tanh`], which skips `tanh` where it is
-    /// `+-1` (`|qd| >= 20 v_eps`, 0.2 rad/s by default).
+    /// `+-1` (`|qd / v_eps| >= 20`, about 0.2 rad/s by default).
     #[inline]
     pub fn torque(&self, fv: f64, fc: f64, qd: f64) -> f64 {
         let level = if self.stiction_ratio == 1.0 {

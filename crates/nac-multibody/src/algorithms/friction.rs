@@ -71,14 +71,18 @@ impl SignFunction {
 
 /// Beyond this magnitude `tanh` is `+-1` in double precision: `1 - tanh(x)`
 /// is about `2 e^(-2x)`, below half the spacing of the doubles under 1
-/// (`2^-54`) from `x = 19.06` on, so the correctly rounded value is 1. The
-/// margin to 20 keeps the shortcut exact for a libm within one unit of the
-/// last place (glibc's and musl's return 1 from about 19.1 on; tested).
+/// (`2^-54`) from `x = 19.06` on, so the correctly rounded value is 1, and
+/// glibc's and musl's `tanh` (fdlibm's method) return exactly 1 from about
+/// 19.1 on. A libm that is only faithful (within one unit in the last
+/// place) could still return the double below 1 somewhat past 20 (at 20
+/// the true value is 0.92 units from it), so the shortcut's equality with
+/// `f64::tanh` rests on the library's method, and is tested on the
+/// machine that builds the crate.
 pub const TANH_SATURATION: f64 = 20.0;
 
 /// `tanh(x)`, without evaluating it where its value is `+-1` in doubles
-/// (`|x| >= TANH_SATURATION`): the same number as `x.tanh()` for every `x`
-/// (NaN included), at the cost of a comparison where the smooth signs of
+/// (`|x| >= TANH_SATURATION`): the same number as glibc's or musl's
+/// `x.tanh()` for every `x` (NaN gives NaN), at the cost of a comparison where the smooth signs of
 /// friction laws spend most of their time. A smooth sign `tanh(qd / w)`
 /// with a narrow `w` saturates at small speeds (`|qd| >= 20 w`), so a
 /// plant's friction evaluated at every substep calls the library `tanh`
