@@ -19,8 +19,8 @@ use crate::controller::AdaptiveController;
 use crate::plant::{Integrator, Plant, PlantFriction};
 use crate::simulate::{Episode, SimConfig, SimOutcome, TickStart, substeps};
 use crate::trajectory::Reference;
-use nac_multibody::DynamicsError;
 use nac_multibody::batch::{BatchData, BatchModel, Lane, LaneMask, SlotineLiBatch, aba_batch};
+use nac_multibody::{DynamicsError, saturating_tanh};
 use std::borrow::Cow;
 use std::time::Instant;
 
@@ -320,8 +320,8 @@ impl<const K: usize> BatchPlant<K> {
 /// `u - tau_f(qd)` of every lane whose plant has friction (`u` elsewhere),
 /// with no Stribeck effect in any lane: [`PlantFriction::torque`]'s
 /// operations as lane vectors, `fv qd + fc s(qd / v_eps)`, the smooth sign
-/// `tanh` only for the lanes where it is not `+-1`
-/// ([`nac_multibody::saturating_tanh`]), so the same bits as the plant's.
+/// lane by lane by the plant's own [`nac_multibody::saturating_tanh`], so
+/// the same bits as the plant's.
 struct NetTorques<'a, const K: usize> {
     qd: &'a [Lane<K>],
     tau: &'a [Lane<K>],
@@ -340,17 +340,7 @@ impl<const K: usize> pulp::WithSimd for NetTorques<'_, K> {
         let Self { qd, tau, fv, fc, sign_velocity, has_friction, net } = self;
         for ((((net, &qd), &u), &fv), &fc) in net.iter_mut().zip(qd).zip(tau).zip(fv).zip(fc) {
             let x = qd / sign_velocity;
-            let mut sign = x.map(|x| 1f64.copysign(x));
-            // Where `tanh` is not `+-1` (NaN included), as in `saturating_tanh`.
-            let live: [bool; K] = std::array::from_fn(|l| {
-                let x = x.0[l];
-                x.is_nan() || x.abs() < nac_multibody::TANH_SATURATION
-            });
-            if live.contains(&true) {
-                for l in (0..K).filter(|&l| live[l]) {
-                    sign.0[l] = x.0[l].tanh();
-                }
-            }
+            let sign = x.map(saturating_tanh);
             let torque = fv * qd + fc * sign;
             let with = u - torque;
             for l in 0..K {

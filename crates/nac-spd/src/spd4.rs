@@ -210,26 +210,8 @@ impl pulp::WithSimd for Expm4<'_> {
 /// on every instruction set (tested against those expressions).
 #[inline(always)]
 pub(crate) fn expm4_in<S: pulp::Simd>(simd: S, a: &Mat4) -> Mat4 {
-    const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
-    const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
-    const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
-    const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
-    const B9: [f64; 10] =
-        [17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0, 3960.0, 90.0, 1.0];
-    let norm1 = (0..4).map(|c| a.column(c).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
-    if !norm1.is_finite() {
+    let Some((coeffs, squarings)) = pade_choice(a) else {
         return Mat4::from_element(f64::NAN);
-    }
-    let (coeffs, squarings): (&[f64], i32) = if norm1 <= THETA[0] {
-        (&B3, 0)
-    } else if norm1 <= THETA[1] {
-        (&B5, 0)
-    } else if norm1 <= THETA[2] {
-        (&B7, 0)
-    } else if norm1 <= THETA[3] {
-        (&B9, 0)
-    } else {
-        (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
     };
     let x = a * 2f64.powi(-squarings);
     let x2 = product(simd, &x, &x);
@@ -252,6 +234,33 @@ pub(crate) fn expm4_in<S: pulp::Simd>(simd: S, a: &Mat4) -> Mat4 {
         r = product(simd, &r, &r);
     }
     r
+}
+
+/// The diagonal Pade approximant [`expm4`] uses for `a` and the number of
+/// squarings, by Higham's thresholds `theta_m` on the 1-norm (coefficients
+/// `b_0..b_m` of degree 3, 5, 7 or 9); `None` for a non-finite norm.
+fn pade_choice(a: &Mat4) -> Option<(&'static [f64], i32)> {
+    const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
+    const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
+    const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
+    const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
+    const B9: [f64; 10] =
+        [17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0, 3960.0, 90.0, 1.0];
+    let norm1 = (0..4).map(|c| a.column(c).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    if !norm1.is_finite() {
+        return None;
+    }
+    Some(if norm1 <= THETA[0] {
+        (&B3, 0)
+    } else if norm1 <= THETA[1] {
+        (&B5, 0)
+    } else if norm1 <= THETA[2] {
+        (&B7, 0)
+    } else if norm1 <= THETA[3] {
+        (&B9, 0)
+    } else {
+        (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
+    })
 }
 
 /// `a^-1 b` by LU factorisation with partial pivoting, or `None` when a
@@ -544,39 +553,12 @@ pub(crate) mod tests {
         assert!(expm4(&Mat4::from_element(f64::INFINITY)).iter().all(|x| x.is_nan()));
     }
 
-    /// [`expm4`] as first written, with nalgebra's products and LU: the
-    /// oracle of the four-wide products and [`lu_solve4`].
+    /// [`expm4`] as first written, with nalgebra's products and LU (and
+    /// the same choice of approximant): the oracle of the four-wide
+    /// products and [`lu_solve4`].
     pub(crate) fn expm4_nalgebra(a: &Mat4) -> Mat4 {
-        const THETA: [f64; 4] = [1.495585217958292e-2, 2.53939833006323e-1, 9.504178996162932e-1, 2.097847961257068];
-        const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
-        const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
-        const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
-        const B9: [f64; 10] = [
-            17643225600.0,
-            8821612800.0,
-            2075673600.0,
-            302702400.0,
-            30270240.0,
-            2162160.0,
-            110880.0,
-            3960.0,
-            90.0,
-            1.0,
-        ];
-        let norm1 = (0..4).map(|c| a.column(c).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
-        if !norm1.is_finite() {
+        let Some((coeffs, squarings)) = pade_choice(a) else {
             return Mat4::from_element(f64::NAN);
-        }
-        let (coeffs, squarings): (&[f64], i32) = if norm1 <= THETA[0] {
-            (&B3, 0)
-        } else if norm1 <= THETA[1] {
-            (&B5, 0)
-        } else if norm1 <= THETA[2] {
-            (&B7, 0)
-        } else if norm1 <= THETA[3] {
-            (&B9, 0)
-        } else {
-            (&B9, (norm1 / THETA[3]).log2().ceil() as i32)
         };
         let x = a * 2f64.powi(-squarings);
         let x2 = x * x;
@@ -600,7 +582,8 @@ pub(crate) mod tests {
         r
     }
 
-    fn same_bits(a: &Mat4, b: &Mat4) -> bool {
+    /// Whether `a` and `b` are the same numbers bit for bit (any NaN equal to any NaN).
+    pub(crate) fn same_bits(a: &Mat4, b: &Mat4) -> bool {
         a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()))
     }
 

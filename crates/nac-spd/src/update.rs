@@ -115,25 +115,21 @@ pub fn euler_step(p: &Mat4, b: &Mat4, h: f64) -> Mat4 {
 /// pullback law's step is `f^-1(P_0 f^*(b) P_0)`.
 #[inline]
 pub fn congruence(p: &Mat4, b: &Mat4) -> Mat4 {
-    let out = dispatch_four_wide(Congruence { p: &p.data.0, b: &b.data.0 });
-    Mat4::from_data(nalgebra::ArrayStorage(out))
+    dispatch_four_wide(Congruence { p, b })
 }
 
-/// [`congruence`] on column arrays, for pulp's dispatch.
+/// [`congruence`] for pulp's dispatch.
 struct Congruence<'a> {
-    p: &'a Columns,
-    b: &'a Columns,
+    p: &'a Mat4,
+    b: &'a Mat4,
 }
 
 impl pulp::WithSimd for Congruence<'_> {
-    type Output = Columns;
+    type Output = Mat4;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, simd: S) -> Columns {
-        if S::F64_LANES != 4 {
-            return mul_columns(&mul_columns(self.p, self.b), self.p);
-        }
-        product4(simd, &product4(simd, self.p, self.b), self.p)
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Mat4 {
+        product(simd, &product(simd, self.p, self.b), self.p)
     }
 }
 
@@ -278,9 +274,7 @@ mod tests {
     }
 
     fn assert_same_bits(got: &Mat4, want: &Mat4) {
-        for (g, w) in got.iter().zip(want.iter()) {
-            assert!(g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()), "{got} vs {want}");
-        }
+        assert!(crate::spd4::tests::same_bits(got, want), "{got} vs {want}");
     }
 
     #[test]
