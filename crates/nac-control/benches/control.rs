@@ -32,16 +32,46 @@ fn controller(law: AdaptationLaw) -> AdaptiveController {
     AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap()
 }
 
+/// Ticks a copy of `controller` at one state, back to `controller`'s state
+/// every [`TICKS_PER_RESET`] ticks. Ticking on and on at a fixed tracking
+/// error would integrate the same adaptation signal without end: with
+/// `--sample-size 100` (30,000 ticks, half a minute of a constant error)
+/// the natural law's estimate went non-finite. The reset, one copy per
+/// 1,000 ticks, adds well under 1 % to the time per tick.
+fn bench_tick(
+    bencher: divan::Bencher<'_, '_>,
+    controller: &AdaptiveController,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    desired: &Desired,
+) {
+    let mut c = controller.clone();
+    let mut ticks = 0;
+    bencher.bench_local(|| {
+        if ticks == TICKS_PER_RESET {
+            c.clone_from(controller);
+            ticks = 0;
+        }
+        ticks += 1;
+        c.tick(black_box(q), black_box(qd), qdd, desired).unwrap()[0]
+    });
+}
+
+/// How many ticks [`bench_tick`] takes from one state: one second of
+/// control at 1 kHz.
+const TICKS_PER_RESET: u32 = 1000;
+
 #[divan::bench(args = AdaptationLaw::ALL.map(|l| l.name()))]
 fn control_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
-    let mut c = controller(AdaptationLaw::from_name(name).unwrap());
+    let c = controller(AdaptationLaw::from_name(name).unwrap());
     let reference = Reference::uniform(7, 0.8, 5.0, 4);
     let mut desired = Desired::zeros(7);
     reference.eval(1.234, &mut desired);
     let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
     let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
     let qdd = vec![0.0; 7];
-    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+    bench_tick(bencher, &c, &q, &qd, &qdd, &desired);
 }
 
 /// One tick with links and all joint parameters adapted (and friction
@@ -58,14 +88,14 @@ fn control_tick_with_joint_params(bencher: divan::Bencher<'_, '_>, name: &str) {
         .unwrap()
         .with_joints(&links, JointParamSelection::ALL, &est, None)
         .unwrap();
-    let mut c = AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap();
+    let c = AdaptiveController::new(ControlLaw::paper(), adaptation, est, 1e-3).unwrap();
     let reference = Reference::uniform(7, 0.8, 5.0, 4);
     let mut desired = Desired::zeros(7);
     reference.eval(1.234, &mut desired);
     let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
     let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
     let qdd = vec![0.0; 7];
-    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+    bench_tick(bencher, &c, &q, &qd, &qdd, &desired);
 }
 
 #[divan::bench(args = [Integrator::SemiImplicitEuler, Integrator::Rk4].map(|i| i.name()), sample_count = 3, sample_size = 1)]
@@ -83,12 +113,12 @@ fn trial_20s_natural(bencher: divan::Bencher<'_, '_>, integrator: &str) {
 /// 20 rad/s) per law.
 #[divan::bench(args = ["euclidean", "natural", "natural-retraction"])]
 fn composite_tick(bencher: divan::Bencher<'_, '_>, name: &str) {
-    let mut c = controller(AdaptationLaw::from_name(name).unwrap()).with_composite(0.05, 20.0).unwrap();
+    let c = controller(AdaptationLaw::from_name(name).unwrap()).with_composite(0.05, 20.0).unwrap();
     let reference = Reference::uniform(7, 0.8, 5.0, 4);
     let mut desired = Desired::zeros(7);
     reference.eval(1.234, &mut desired);
     let q: Vec<f64> = desired.q.iter().map(|x| x + 0.01).collect();
     let qd: Vec<f64> = desired.qd.iter().map(|x| x - 0.02).collect();
     let qdd = vec![0.0; 7];
-    bencher.bench_local(|| c.tick(black_box(&q), black_box(&qd), &qdd, &desired).unwrap()[0]);
+    bench_tick(bencher, &c, &q, &qd, &qdd, &desired);
 }
