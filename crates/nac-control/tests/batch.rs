@@ -61,6 +61,7 @@ fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f
         })
         .collect();
     let targets: Vec<Vec<f64>> = (0..lanes).map(|_| (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()).collect();
+    let starts: Vec<Vec<f64>> = scalar.iter().map(|p| p.q().to_vec()).collect();
     let refs: Vec<&Plant> = scalar.iter().collect();
     let mut batch = BatchPlant::<K>::new(&refs).unwrap();
     assert_eq!(batch.lanes(), lanes);
@@ -91,8 +92,13 @@ fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f
             }
         }
     }
-    // The run went somewhere: the states moved far from where they started.
-    assert!(scalar.iter().all(|p| p.qd().iter().all(|x| x.is_finite())));
+    // The comparison was not of two resting states: every lane moved away
+    // from where it started, and stayed bounded.
+    for (l, (p, start)) in scalar.iter().zip(&starts).enumerate() {
+        let moved = p.q().iter().zip(start).map(|(q, q0)| (q - q0).abs()).fold(0.0, f64::max);
+        assert!(moved > 0.1, "lane {l} moved only {moved} rad in {seconds} s");
+        assert!(p.qd().iter().all(|x| x.abs() < 50.0), "lane {l} ends at qd {:?}", p.qd());
+    }
 }
 
 #[test]
