@@ -265,7 +265,7 @@ impl SelectArgs {
         } else if self.experiment.ends_with(".toml") {
             vec![Experiment::from_toml_file(Path::new(&self.experiment)).map_err(|e| e.to_string())?]
         } else {
-            return Err(paper::built_in(&self.experiment).unwrap_err().to_string() + ", or a path to a .toml file");
+            return Err(unknown_experiment(&self.experiment) + ", all, or a path to a .toml file");
         };
         for e in &mut list {
             if self.quick {
@@ -397,10 +397,17 @@ pub fn run_study(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         Command::Show { name } => {
-            print!("{}", paper::built_in(&name).map_err(|e| e.to_string())?.to_toml());
+            print!("{}", paper::built_in(&name).map_err(|_| unknown_experiment(&name))?.to_toml());
             Ok(())
         }
     }
+}
+
+/// The error for a name that is no built-in experiment, listing them all,
+/// `bad-prior` (a kind of its own, outside [`paper::BUILT_IN`]) included.
+fn unknown_experiment(name: &str) -> String {
+    let known = paper::BUILT_IN.iter().chain(&["bad-prior"]).copied().collect::<Vec<_>>().join(", ");
+    nac_experiments::ExperimentError::UnknownExperiment { name: name.to_string(), known }.to_string()
 }
 
 fn sweep_one(exp: &Experiment, out: &Path, options: &RunOptions) -> Result<f64, String> {

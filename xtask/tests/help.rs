@@ -1,6 +1,7 @@
 //! `cargo xtask help` names every built-in experiment, each one accepted by
 //! `show`, so the list cannot drift from `nac_experiments::paper::BUILT_IN`
-//! (and `bad-prior`, which runs apart from that list).
+//! (and `bad-prior`, which runs apart from that list); an unknown name is
+//! refused with the same list.
 
 use nac_experiments::paper;
 use std::process::Command;
@@ -23,5 +24,21 @@ fn help_names_every_built_in_experiment() {
         // `show NAME` prints it, so the name is one the commands accept.
         let show = Command::new(env!("CARGO_BIN_EXE_xtask")).args(["show", name]).output().unwrap();
         assert!(show.status.success() && !show.stdout.is_empty(), "show {name}");
+    }
+}
+
+#[test]
+fn an_unknown_experiment_is_refused_with_every_built_in_name() {
+    for args in [&["show", "nope"][..], &["sweep", "--experiment", "nope", "--out", "target/nac-help-test"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_xtask")).args(args).output().unwrap();
+        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.contains("unknown experiment `nope`"), "{args:?}: {err}");
+        let listed =
+            err.split("built in: ").nth(1).and_then(|r| r.split(')').next()).unwrap_or_else(|| panic!("{err}"));
+        let listed: Vec<&str> = listed.split(", ").collect();
+        let mut names = paper::BUILT_IN.to_vec();
+        names.push("bad-prior");
+        assert_eq!(listed, names, "{args:?}");
     }
 }
