@@ -164,6 +164,9 @@ pub struct Adaptation {
     links: Vec<LinkState>,
     names: Vec<String>,
     joints: Vec<JointState>,
+    /// The joint count of the estimate it was set up on (what a truth
+    /// model must have, [`Adaptation::check_truth`]).
+    nv: usize,
     /// The smallest adapted joint parameter seen so far (initial estimate
     /// included), `INFINITY` when none is adapted.
     min_joint_param: f64,
@@ -218,6 +221,7 @@ impl Adaptation {
             links: states,
             names,
             joints: Vec::new(),
+            nv: estimate.nv(),
             min_joint_param: f64::INFINITY,
         })
     }
@@ -250,7 +254,7 @@ impl Adaptation {
         self.joint_inv_gamma = g;
         let needs_positive = matches!(self.law, AdaptationLaw::ConstPullback | AdaptationLaw::Natural(_));
         for &joint in joints {
-            if joint >= estimate.nv() {
+            if joint >= estimate.nv().min(self.nv) {
                 return Err(ControlError::UnknownLink(format!("joint index {joint}")));
             }
             if self.joints.iter().any(|s| s.joint == joint) {
@@ -367,7 +371,17 @@ impl Adaptation {
     /// `D(theta || theta_hat)` of every adapted joint parameter, or infinity
     /// if some estimate is inconsistent or some true joint parameter is zero
     /// (the divergence is then undefined, i.e. unbounded).
-    pub fn divergence_to(&self, truth: &Model) -> f64 {
+    ///
+    /// # Errors
+    /// [`ControlError::TruthMismatch`] if `truth` is not a model of the
+    /// estimate's mechanism ([`Adaptation::check_truth`]).
+    pub fn divergence_to(&self, truth: &Model) -> Result<f64, ControlError> {
+        self.check_truth(truth)?;
+        Ok(self.divergence_of(truth))
+    }
+
+    /// [`Adaptation::divergence_to`] for a truth model already checked.
+    pub(crate) fn divergence_of(&self, truth: &Model) -> f64 {
         let mut total = 0.0;
         for s in &self.links {
             match bregman_divergence(&pseudo_inertia(truth.link_params(s.body)), &pseudo_inertia(&s.phi)) {
@@ -390,7 +404,17 @@ impl Adaptation {
     /// The Euclidean norm of `[Phi_hat; Psi_hat] - [Phi; Psi]` over the
     /// adapted links and joint parameters (infinite, never NaN, if an
     /// estimate is not finite).
-    pub fn param_error_norm(&self, truth: &Model) -> f64 {
+    ///
+    /// # Errors
+    /// [`ControlError::TruthMismatch`] if `truth` is not a model of the
+    /// estimate's mechanism ([`Adaptation::check_truth`]).
+    pub fn param_error_norm(&self, truth: &Model) -> Result<f64, ControlError> {
+        self.check_truth(truth)?;
+        Ok(self.param_error_of(truth))
+    }
+
+    /// [`Adaptation::param_error_norm`] for a truth model already checked.
+    pub(crate) fn param_error_of(&self, truth: &Model) -> f64 {
         let links = self.links.iter().map(|s| (s.phi - truth.link_params(s.body)).norm_squared()).sum::<f64>();
         let e = (links + self.joint_error_squares(truth, |_, _| 1.0)).sqrt();
         if e.is_nan() { f64::INFINITY } else { e }
@@ -411,7 +435,33 @@ impl Adaptation {
     /// The parameter part `V_p` of the Lyapunov function (table above),
     /// against the true parameters: infinite for the natural law with an
     /// inconsistent estimate; zero without adaptation.
-    pub fn lyapunov_value(&self, truth: &Model) -> f64 {
+    ///
+    /// # Errors
+    /// [`ControlError::TruthMismatch`] if `truth` is not a model of the
+    /// estimate's mechanism ([`Adaptation::check_truth`]).
+    pub fn lyapunov_value(&self, truth: &Model) -> Result<f64, ControlError> {
+        self.check_truth(truth)?;
+        Ok(self.lyapunov_of(truth))
+    }
+
+    /// Whether `truth` can be compared with the estimate: the same number
+    /// of joints (and so of bodies) as the model the adaptation was set up
+    /// on, which is what indexing its links and joints needs. (Another
+    /// robot with as many joints passes: its parameters are then the truth
+    /// the error is measured against.)
+    ///
+    /// # Errors
+    /// [`ControlError::TruthMismatch`] naming both joint counts.
+    pub fn check_truth(&self, truth: &Model) -> Result<(), ControlError> {
+        if truth.nv() == self.nv {
+            Ok(())
+        } else {
+            Err(ControlError::TruthMismatch { truth: truth.nv(), estimate: self.nv })
+        }
+    }
+
+    /// [`Adaptation::lyapunov_value`] for a truth model already checked.
+    fn lyapunov_of(&self, truth: &Model) -> f64 {
         let gamma = if self.inv_gamma > 0.0 { 1.0 / self.inv_gamma } else { 0.0 };
         let gamma_j = if self.joint_inv_gamma > 0.0 { 1.0 / self.joint_inv_gamma } else { 0.0 };
         match self.law {

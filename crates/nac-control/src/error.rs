@@ -70,6 +70,16 @@ pub enum ControlError {
         /// Smallest relative eigenvalue of its pseudo-inertia.
         relative: f64,
     },
+    /// A truth model (the plant's, or one the estimate is measured
+    /// against) with another number of joints than the controller's
+    /// estimate.
+    #[error("the truth model has {truth} joints, the controller's estimate {estimate}")]
+    TruthMismatch {
+        /// The truth model's joint count.
+        truth: usize,
+        /// The estimate's joint count.
+        estimate: usize,
+    },
     /// A gain or setting is out of its domain.
     #[error("invalid {what}: {value} ({why})")]
     InvalidSetting {

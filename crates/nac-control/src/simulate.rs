@@ -176,7 +176,8 @@ pub struct SimOutcome {
 /// # Errors
 /// [`ControlError::InvalidSetting`] if the rates are not positive or the
 /// control rate does not divide the plant rate, or the reference does not fit
-/// the model.
+/// the model; [`ControlError::TruthMismatch`] if the plant's model and the
+/// controller's estimate have different joint counts.
 pub fn simulate(
     plant: &mut Plant,
     controller: &mut AdaptiveController,
@@ -285,6 +286,7 @@ impl<'a> Episode<'a> {
         config: Cow<'a, SimConfig>,
     ) -> Result<Self, ControlError> {
         let n = plant.model().nv();
+        controller.adaptation().check_truth(plant.model())?;
         reference.validate(n)?;
         let (substeps, dt_plant) = substeps(&config)?;
         if config.record_every == Some(0) {
@@ -424,8 +426,8 @@ impl<'a> Episode<'a> {
         let (divergence, param_error) = if recording {
             controller.adaptation().consistency_margins(&mut self.margins);
             (
-                controller.adaptation().divergence_to(plant.model()),
-                controller.adaptation().param_error_norm(plant.model()),
+                controller.adaptation().divergence_of(plant.model()),
+                controller.adaptation().param_error_of(plant.model()),
             )
         } else {
             (0.0, 0.0)
@@ -539,8 +541,8 @@ impl<'a> Episode<'a> {
             rms_last_round_deg,
             frac_inconsistent: frac(self.inconsistent_ticks),
             max_torque: self.max_torque,
-            final_divergence: controller.adaptation().divergence_to(plant.model()),
-            final_param_error: controller.adaptation().param_error_norm(plant.model()),
+            final_divergence: controller.adaptation().divergence_of(plant.model()),
+            final_param_error: controller.adaptation().param_error_of(plant.model()),
             ticks: done_ticks,
             saturated_frac: frac(self.saturated_ticks),
             min_joint_param: controller.adaptation().min_joint_param(),

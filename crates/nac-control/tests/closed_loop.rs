@@ -167,7 +167,7 @@ fn lyapunov_function_decreases_along_a_natural_run() {
         let m = crba(&truth, &mut data, &q).unwrap();
         let rv = nalgebra::DVector::from_vec(r);
         let vt = 0.5 * rv.dot(&(m * &rv));
-        values.push(vt + c.adaptation().lyapunov_value(&truth));
+        values.push(vt + c.adaptation().lyapunov_value(&truth).unwrap());
         let u = c.tick(&q, &qd, &zero, &desired).unwrap().to_vec();
         for _ in 0..10 {
             plant.step(&u, 1e-4).unwrap();
@@ -409,6 +409,38 @@ fn bad_simulation_settings_are_refused() {
     assert!(e.contains("integer multiple"), "{e}");
     let e = simulate(&mut plant, &mut c, &Reference::uniform(6, 0.8, 5.0, 1), &SimConfig::default()).unwrap_err();
     assert!(e.to_string().contains("joints"), "{e}");
+}
+
+/// A truth model of another joint count is refused with a typed error by
+/// every measure of the estimate against it and by `simulate`, in both
+/// directions (a smaller truth used to index out of bounds, a larger one to
+/// give a number for the wrong bodies).
+#[test]
+fn a_truth_model_of_another_joint_count_is_refused() {
+    let ur5 = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/robots/ur5.urdf")).unwrap();
+    let wam = wam();
+    let cases = [(&wam, &ur5, all_links()), (&wam, &ur5, vec![6]), (&ur5, &wam, (0..6).collect())];
+    for (estimate, truth, links) in cases {
+        for law in [AdaptationLaw::Euclidean, AdaptationLaw::ConstPullback, AdaptationLaw::Natural(NaturalStep::Euler)]
+        {
+            let a = Adaptation::new(law, 1.0, estimate, &links).unwrap();
+            let mismatch = ControlError::TruthMismatch { truth: truth.nv(), estimate: estimate.nv() };
+            assert_eq!(a.divergence_to(truth), Err(mismatch.clone()));
+            assert_eq!(a.param_error_norm(truth), Err(mismatch.clone()));
+            assert_eq!(a.lyapunov_value(truth), Err(mismatch.clone()));
+            assert_eq!(a.check_truth(truth), Err(mismatch.clone()));
+            // Against its own mechanism every measure is a number.
+            assert_eq!(a.divergence_to(estimate), Ok(0.0));
+            assert_eq!(a.param_error_norm(estimate), Ok(0.0));
+            assert!(a.lyapunov_value(estimate).is_ok());
+            let mut c = AdaptiveController::new(ControlLaw::paper(), a, estimate.clone(), 1e-3).unwrap();
+            let mut plant = Plant::new(truth.clone(), Integrator::SemiImplicitEuler);
+            let reference = Reference::uniform(truth.nv(), 0.1, 5.0, 1);
+            let e = simulate(&mut plant, &mut c, &reference, &SimConfig::default()).unwrap_err();
+            assert_eq!(e, mismatch);
+            assert!(e.to_string().contains(&format!("has {} joints", truth.nv())), "{e}");
+        }
+    }
 }
 
 #[test]

@@ -94,7 +94,7 @@ fn lyapunov_values(law: AdaptationLaw, inv_gamma: f64, kappa: f64, ms: usize) ->
     run(&mut c, ms, |c, q, _| {
         let r = nalgebra::DVector::from_column_slice(c.r());
         let m = crba(&truth, &mut data, q).unwrap();
-        values.push(0.5 * r.dot(&(m * &r)) + c.adaptation().lyapunov_value(&truth));
+        values.push(0.5 * r.dot(&(m * &r)) + c.adaptation().lyapunov_value(&truth).unwrap());
     });
     values
 }

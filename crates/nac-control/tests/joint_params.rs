@@ -69,7 +69,7 @@ fn lyapunov_function_with_joint_divergence_decreases_with_armature_and_viscous_f
         c.compute(&q, &qd, &zero, &desired).unwrap();
         let rv = nalgebra::DVector::from_vec(c.r().to_vec());
         let m = crba(&truth, &mut data, &q).unwrap();
-        values.push(0.5 * rv.dot(&(m * &rv)) + c.adaptation().lyapunov_value(&truth));
+        values.push(0.5 * rv.dot(&(m * &rv)) + c.adaptation().lyapunov_value(&truth).unwrap());
         let u = c.tick(&q, &qd, &zero, &desired).unwrap().to_vec();
         for _ in 0..10 {
             plant.step(&u, 1e-4).unwrap();
@@ -82,7 +82,7 @@ fn lyapunov_function_with_joint_divergence_decreases_with_armature_and_viscous_f
         let links: Vec<usize> = (0..7).collect();
         let a = Adaptation::new(AdaptationLaw::Natural(NaturalStep::ExactInverse), 1.0, &noisy(&truth, 0.4, 3), &links)
             .unwrap();
-        a.lyapunov_value(&truth)
+        a.lyapunov_value(&truth).unwrap()
     };
     let joint_part = 14.0 * (1.0 - 2f64.ln());
     assert!((v0 - links_only - joint_part).abs() < 1e-9 * v0, "V(0) = {v0}, links {links_only}");

@@ -73,8 +73,9 @@ impl PyController {
         control_rate: f64,
         amplitude: Option<&Bound<'_, PyAny>>,
         period: Option<&Bound<'_, PyAny>>,
-        rounds: usize,
+        rounds: i64,
     ) -> PyResult<Self> {
+        let rounds = input::count("rounds", rounds)?;
         let model = estimate.model.clone();
         let n = model.nv();
         let law = input::adaptation_law(law)?;
@@ -202,13 +203,16 @@ impl PyController {
 
     /// `sum_i D(f(phi_i) || f(phi_hat_i))` over the adapted links, true
     /// parameters first (eq. 25); infinite if an estimate is inconsistent.
-    fn divergence_to(&self, truth: PyRef<'_, PyModel>) -> f64 {
-        self.controller.adaptation().divergence_to(&truth.model)
+    /// `ValueError` if `truth` has another number of joints than the
+    /// estimate.
+    fn divergence_to(&self, truth: PyRef<'_, PyModel>) -> PyResult<f64> {
+        self.controller.adaptation().divergence_to(&truth.model).map_err(value_error)
     }
 
-    /// `|Phi_hat - Phi|` over the adapted links.
-    fn param_error_norm(&self, truth: PyRef<'_, PyModel>) -> f64 {
-        self.controller.adaptation().param_error_norm(&truth.model)
+    /// `|Phi_hat - Phi|` over the adapted links. `ValueError` if `truth` has
+    /// another number of joints than the estimate.
+    fn param_error_norm(&self, truth: PyRef<'_, PyModel>) -> PyResult<f64> {
+        self.controller.adaptation().param_error_norm(&truth.model).map_err(value_error)
     }
 
     /// The torque of the last tick.
@@ -288,16 +292,11 @@ pub(crate) fn simulate<'py>(
     plant_rate: f64,
     integrator: &str,
     max_tracking_error: f64,
-    record_every: Option<usize>,
+    record_every: Option<i64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let record_every = record_every.map(|r| input::count("record_every", r)).transpose()?;
     let truth_model = truth.model.clone();
-    if truth_model.nv() != controller.n() {
-        return Err(value_error(format!(
-            "the truth model has {} joints, the controller's estimate {}",
-            truth_model.nv(),
-            controller.n()
-        )));
-    }
+    controller.controller.adaptation().check_truth(&truth_model).map_err(value_error)?;
     let config = SimConfig {
         plant_rate: input::check_scalar("plant_rate", plant_rate, true)?,
         control_rate: controller.control_rate,

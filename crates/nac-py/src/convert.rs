@@ -15,7 +15,7 @@ use nac_experiments::ExperimentError;
 use nac_multibody::ModelError;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
@@ -65,8 +65,21 @@ pub(crate) fn array<'py>(obj: &Bound<'py, PyAny>, what: &'static str) -> PyResul
     {
         return a.try_readonly().map_err(value_error);
     }
-    static ASCONTIGUOUS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
     let py = obj.py();
+    // NumPy would read `None` as NaN and a complex array as its real part
+    // (with only a warning): refuse both, naming the argument.
+    if obj.is_none() {
+        return Err(PyTypeError::new_err(format!("`{what}` is None; expected an array of floats")));
+    }
+    static ISCOMPLEXOBJ: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    let iscomplex = ISCOMPLEXOBJ
+        .get_or_try_init(py, || -> PyResult<_> { Ok(py.import("numpy")?.getattr("iscomplexobj")?.unbind()) })?;
+    // (An object `iscomplexobj` cannot inspect goes on to the conversion,
+    // whose error names the argument.)
+    if iscomplex.bind(py).call1((obj,)).and_then(|r| r.is_truthy()).unwrap_or(false) {
+        return Err(PyTypeError::new_err(format!("`{what}` holds complex values; expected real floats")));
+    }
+    static ASCONTIGUOUS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
     let f = ASCONTIGUOUS
         .get_or_try_init(py, || -> PyResult<_> { Ok(py.import("numpy")?.getattr("ascontiguousarray")?.unbind()) })?;
     let converted = f

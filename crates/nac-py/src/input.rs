@@ -241,6 +241,17 @@ pub fn per_joint(what: &'static str, values: &[f64], n: usize) -> Result<Vec<f64
     }
 }
 
+/// A count or an index given as a Python `int`: `v` as a `usize`. (Taking
+/// `usize` in the signature would let PyO3 refuse a negative `int` with an
+/// `OverflowError` that does not name the argument.)
+///
+/// # Errors
+/// [`InputError::Index`] naming `what` if `v` is negative.
+pub fn count(what: &'static str, v: i64) -> Result<usize, InputError> {
+    usize::try_from(v)
+        .map_err(|_| InputError::Index { what: format!("`{what}` is {v}; it must be a non-negative integer") })
+}
+
 /// Body indices: each below `n`, none repeated; `None` is every body.
 ///
 /// # Errors
@@ -265,6 +276,15 @@ pub fn body_indices(links: Option<&[i64]>, n: usize) -> Result<Vec<usize>, Input
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counts_are_non_negative_integers() {
+        assert_eq!(count("rounds", 0), Ok(0));
+        assert_eq!(count("rounds", 3), Ok(3));
+        assert_eq!(count("threads", i64::MAX), Ok(i64::MAX as usize));
+        let e = count("record_every", -1).unwrap_err();
+        assert_eq!(e.to_string(), "`record_every` is -1; it must be a non-negative integer");
+    }
 
     #[test]
     fn vectors_are_checked_for_length_then_finiteness() {

@@ -7,7 +7,8 @@
 //! qdd)`, with the work buffers kept inside the `Model`. Errors are Python
 //! exceptions carrying the Rust error's message: `ValueError` for bad input
 //! (wrong length or shape, non-finite values, unknown names, inconsistent
-//! parameters), `OSError` for files.
+//! parameters), `TypeError` for `None` or complex values where an array
+//! of floats is expected, `OSError` for files.
 //!
 //! The conventions are those of the workspace: per body
 //! `phi = [m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_yz, I_zx]` with the

@@ -157,14 +157,14 @@ impl PyModel {
     }
 
     /// The parameters `phi_i` of body `i` (length 10).
-    fn link_params<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.check_body(i)?;
+    fn link_params<'py>(&self, py: Python<'py>, i: i64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = self.check_body(i)?;
         Ok(vector_out(py, self.model.link_params(i).as_slice()))
     }
 
     /// Sets `phi_i` of body `i`.
-    fn set_link_params(&mut self, i: usize, phi: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.check_body(i)?;
+    fn set_link_params(&mut self, i: i64, phi: &Bound<'_, PyAny>) -> PyResult<()> {
+        let i = self.check_body(i)?;
         let phi = input::vec10("phi", Vector::new(phi, "phi")?.as_slice())?;
         self.model.set_link_params(i, &phi);
         Ok(())
@@ -259,11 +259,14 @@ impl PyModel {
 }
 
 impl PyModel {
-    fn check_body(&self, i: usize) -> PyResult<()> {
-        if i < self.model.nv() {
-            Ok(())
-        } else {
-            Err(InputError::Index { what: format!("body index {i} is out of range 0..{}", self.model.nv()) }.into())
+    /// Body index `i` (a Python `int`, negative ones included) as a `usize`
+    /// below the body count.
+    fn check_body(&self, i: i64) -> PyResult<usize> {
+        match usize::try_from(i) {
+            Ok(b) if b < self.model.nv() => Ok(b),
+            _ => {
+                Err(InputError::Index { what: format!("body index {i} is out of range 0..{}", self.model.nv()) }.into())
+            }
         }
     }
 }

@@ -2,6 +2,7 @@
 //! as CSV, with the GIL released.
 
 use crate::convert::{experiment_error, os_error};
+use crate::input;
 use nac_experiments::{Experiment, RunOptions, load_robot, run};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -25,10 +26,12 @@ pub(crate) fn sweep<'py>(
     py: Python<'py>,
     experiment: PathBuf,
     out_dir: PathBuf,
-    threads: usize,
-    batch: Option<usize>,
+    threads: i64,
+    batch: Option<i64>,
     root: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let threads = input::count("threads", threads)?;
+    let batch = batch.map(|b| input::count("batch", b)).transpose()?;
     let root = match root {
         Some(r) => r,
         // The working directory can be gone (removed under the process) or

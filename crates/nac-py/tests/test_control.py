@@ -143,6 +143,22 @@ def test_simulate_reports_divergence(wam):
     assert out["ticks"] < 1000 and math.isfinite(out["rms_deg"])
 
 
+def test_a_truth_of_another_joint_count_is_a_value_error(wam, wam_path):
+    """Measures against a truth model, and simulate, refuse a model of
+    another joint count (a smaller one used to panic in Rust, a larger one
+    to give a number for the wrong bodies)."""
+    ur5 = nac.Model.from_urdf(wam_path.parent / "ur5.urdf")
+    for estimate, truth, links in [(wam, ur5, None), (wam, ur5, [5]), (ur5, wam, None)]:
+        ctrl = nac.AdaptiveController(estimate, "natural", links=links)
+        message = f"the truth model has {truth.nv} joints, the controller's estimate {estimate.nv}"
+        for measure in (ctrl.divergence_to, ctrl.param_error_norm):
+            with pytest.raises(ValueError, match=message):
+                measure(truth)
+            assert measure(estimate) == 0.0
+        with pytest.raises(ValueError, match=message):
+            nac.simulate(truth, ctrl)
+
+
 SWEEP = """name = "tiny"
 seed = 7
 robot = "assets/robots/wam7.urdf"

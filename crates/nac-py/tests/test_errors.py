@@ -70,6 +70,30 @@ def test_non_finite_input_is_a_value_error(wam, bad):
         ctrl.tick(np.zeros(wam.nv), np.zeros(wam.nv), bad)
 
 
+def test_none_and_complex_arrays_are_type_errors(wam):
+    z = np.zeros(wam.nv)
+    # NumPy alone would read None as NaN, and complex values as their real parts.
+    with pytest.raises(TypeError, match="`q` is None; expected an array of floats"):
+        nac.rnea(wam, None, z, z)
+    with pytest.raises(TypeError, match="`qd` holds complex values"):
+        nac.rnea(wam, z, z + 1j, z)
+    with pytest.raises(TypeError, match="`qdd` holds complex values"):
+        nac.rnea(wam, z, z, [0.0] * (wam.nv - 1) + [1j])
+    # A real array of another dtype is still converted.
+    assert np.array_equal(nac.rnea(wam, z.astype(np.float32), z, z), nac.rnea(wam, z, z, z))
+
+
+def test_negative_integers_are_value_errors_naming_the_argument(wam):
+    with pytest.raises(ValueError, match="body index -1 is out of range 0..7"):
+        wam.link_params(-1)
+    with pytest.raises(ValueError, match="body index -2 is out of range"):
+        wam.set_link_params(-2, wam.link_params(0))
+    with pytest.raises(ValueError, match="`rounds` is -1; it must be a non-negative integer"):
+        nac.AdaptiveController(wam, rounds=-1)
+    with pytest.raises(ValueError, match="`record_every` is -5"):
+        nac.simulate(wam, nac.AdaptiveController(wam), record_every=-5)
+
+
 def test_not_a_number_array(wam):
     with pytest.raises(ValueError, match="`q` cannot be read as a float64 array"):
         nac.gravity(wam, ["a"] * wam.nv)

@@ -21,8 +21,9 @@ buffers, so calls on one model must not run concurrently.
 
 Errors: ``ValueError`` for bad input (wrong length or shape, non-finite
 values, unknown names, physically inconsistent parameters where consistency
-is needed), ``OSError`` (``FileNotFoundError``) for files; the message is the
-Rust error's.
+is needed), ``TypeError`` for ``None`` or complex values where an array of
+floats is expected, ``OSError`` (``FileNotFoundError``) for files; the
+message is the Rust error's.
 
 Example::
 

@@ -265,9 +265,15 @@ class AdaptiveController:
     def consistency_margins(self) -> _Vector:
         """Per adapted link ``lambda_min / max|lambda|`` of ``f(phi_hat)``."""
     def divergence_to(self, truth: Model) -> float:
-        """``sum_i D(f(phi_i) || f(phi_hat_i))`` over the adapted links (eq. 25)."""
+        """``sum_i D(f(phi_i) || f(phi_hat_i))`` over the adapted links (eq. 25).
+
+        Raises ``ValueError`` if ``truth`` has another number of joints than
+        the estimate."""
     def param_error_norm(self, truth: Model) -> float:
-        """``|Phi_hat - Phi|`` over the adapted links."""
+        """``|Phi_hat - Phi|`` over the adapted links.
+
+        Raises ``ValueError`` if ``truth`` has another number of joints than
+        the estimate."""
     @property
     def torque(self) -> _Vector: ...
     @property
