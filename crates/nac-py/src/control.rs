@@ -215,7 +215,7 @@ impl PyController {
         self.controller.adaptation().param_error_norm(&truth.model).map_err(value_error)
     }
 
-    /// The torque of the last tick.
+    /// The torque of the last tick (zeros before the first).
     #[getter]
     fn torque<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector_out(py, self.controller.torque())
@@ -228,13 +228,15 @@ impl PyController {
         vector_out(py, self.controller.b())
     }
 
-    /// The sliding variable `r = qd - v` of the last tick.
+    /// The sliding variable `r = qd - v` of the last tick (zeros before the
+    /// first).
     #[getter]
     fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector_out(py, self.controller.r())
     }
 
-    /// The tracking error `q - q_d` of the last tick.
+    /// The tracking error `q - q_d` of the last tick (zeros before the
+    /// first).
     #[getter]
     fn tracking_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector_out(py, self.controller.tracking_error())

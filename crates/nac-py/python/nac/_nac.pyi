@@ -275,15 +275,18 @@ class AdaptiveController:
         Raises ``ValueError`` if ``truth`` has another number of joints than
         the estimate."""
     @property
-    def torque(self) -> _Vector: ...
+    def torque(self) -> _Vector:
+        """The torque of the last tick (zeros before the first)."""
     @property
     def b(self) -> _Vector:
-        """``b = Y^T r`` of the last tick, ``(13 n,)`` (links, then joints)."""
+        """``b = Y^T r`` of the last tick, ``(13 n,)`` (links, then joints;
+        zeros before the first tick)."""
     @property
-    def r(self) -> _Vector: ...
+    def r(self) -> _Vector:
+        """``r = qd - v`` of the last tick (zeros before the first)."""
     @property
     def tracking_error(self) -> _Vector:
-        """``q - q_d`` of the last tick."""
+        """``q - q_d`` of the last tick (zeros before the first)."""
     @property
     def law(self) -> str: ...
     @property
