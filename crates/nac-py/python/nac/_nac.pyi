@@ -332,7 +332,8 @@ def simulate(
 ) -> SimResult:
     """One closed-loop trial on the Rust simulator (plant ``truth`` by ABA at
     ``plant_rate``, controller at its control rate, torque held), with the
-    study's metrics. Advances ``controller``. Releases the GIL."""
+    study's metrics. ``integrator`` is ``"semi-implicit-euler"`` or
+    ``"rk4"``. Advances ``controller``. Releases the GIL."""
 
 @type_check_only
 class SweepReport(TypedDict):
