@@ -279,7 +279,8 @@ impl PyController {
 /// started at rest on the reference; the controller ticks at its own
 /// control rate with the torque held in between. The controller is
 /// advanced through the run (afterwards it holds the final estimate), so
-/// use a fresh one per trial. Runs without holding the GIL.
+/// use a fresh one per trial. Runs without holding the GIL, and with
+/// `truth` free for other threads (the plant is a copy of it).
 #[pyfunction]
 // pyo3 renders a default that is a path (`TAU`) as `...` in
 // `__text_signature__`; spell the value out, as the stub `_nac.pyi` does.
@@ -298,6 +299,9 @@ pub(crate) fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let record_every = record_every.map(|r| input::count("record_every", r)).transpose()?;
     let truth_model = truth.model.clone();
+    // The run steps its own copy: release `truth`, so that other threads
+    // can use that model (its dynamics need it mutably) while this one runs.
+    drop(truth);
     controller.controller.adaptation().check_truth(&truth_model).map_err(value_error)?;
     let config = SimConfig {
         plant_rate: input::check_scalar("plant_rate", plant_rate, true)?,

@@ -242,6 +242,23 @@ def test_simulate_releases_the_gil(wam):
     assert not out["diverged"] and out["ticks"] == 1000 * rounds
 
 
+def test_the_truth_model_is_free_while_simulate_runs(wam):
+    """simulate steps a copy of `truth`, so another thread can call the
+    model's dynamics meanwhile (they borrow it mutably, for its buffers)."""
+    q = np.linspace(-1.0, 1.0, wam.nv)
+    expected = nac.gravity(wam, q)
+    ctrl = nac.AdaptiveController(wam, "natural", period=1.0, rounds=20)
+    box = {}
+    worker = threading.Thread(target=lambda: box.setdefault("out", nac.simulate(wam, ctrl)))
+    worker.start()
+    calls = 0
+    while worker.is_alive() or calls == 0:
+        assert np.array_equal(nac.gravity(wam, q), expected)
+        calls += 1
+    worker.join()
+    assert not box["out"]["diverged"] and calls > 1
+
+
 def tiny_sweep(tmp_path, draws=2, period=0.5):
     exp = tmp_path / f"tiny-{draws}-{period}.toml"
     exp.write_text(SWEEP.replace("draws = 2", f"draws = {draws}").replace("period = 0.5", f"period = {period}"))
