@@ -35,7 +35,8 @@ fn controller(law: AdaptationLaw) -> AdaptiveController {
 /// Ticks a copy of `controller` at one state, back to `controller`'s state
 /// every [`TICKS_PER_RESET`] ticks. Ticking on and on at a fixed tracking
 /// error would integrate the same adaptation signal without end: with
-/// `--sample-size 100` (30,000 ticks, half a minute of a constant error)
+/// `--sample-count 300 --sample-size 100` (30,000 ticks, half a minute of
+/// a constant error)
 /// the natural law's estimate went non-finite. The reset, one copy per
 /// 1,000 ticks, adds well under 1 % to the time per tick.
 fn bench_tick(

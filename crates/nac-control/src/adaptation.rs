@@ -286,6 +286,24 @@ impl Adaptation {
         Ok(self)
     }
 
+    /// The joint count of the model it was set up on.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// Whether `estimate` has the joint count of the model the adaptation
+    /// was set up on (what its links and joints index).
+    ///
+    /// # Errors
+    /// [`ControlError::EstimateMismatch`] naming both joint counts.
+    pub fn check_estimate(&self, estimate: &Model) -> Result<(), ControlError> {
+        if estimate.nv() == self.nv {
+            Ok(())
+        } else {
+            Err(ControlError::EstimateMismatch { adaptation: self.nv, estimate: estimate.nv() })
+        }
+    }
+
     /// The law.
     pub fn law(&self) -> AdaptationLaw {
         self.law

@@ -188,8 +188,11 @@ impl AdaptiveController {
     ///
     /// # Errors
     /// [`ControlError::InvalidSetting`] for bad gains or period;
-    /// [`ControlError::Lyapunov`] if computed-torque gains give no Lyapunov matrix.
+    /// [`ControlError::Lyapunov`] if computed-torque gains give no Lyapunov
+    /// matrix; [`ControlError::EstimateMismatch`] if `adaptation` was set up
+    /// on a model of another joint count.
     pub fn new(law: ControlLaw, adaptation: Adaptation, estimate: Model, dt: f64) -> Result<Self, ControlError> {
+        adaptation.check_estimate(&estimate)?;
         let n = estimate.nv();
         positive("control period", dt)?;
         let resolved = match &law {

@@ -80,6 +80,15 @@ pub enum ControlError {
         /// The estimate's joint count.
         estimate: usize,
     },
+    /// An [`crate::Adaptation`] set up on a model of another joint count
+    /// than the estimate it is given with.
+    #[error("the adaptation was set up on a model with {adaptation} joints, the estimate has {estimate}")]
+    EstimateMismatch {
+        /// The joint count of the model the adaptation was set up on.
+        adaptation: usize,
+        /// The estimate's joint count.
+        estimate: usize,
+    },
     /// A gain or setting is out of its domain.
     #[error("invalid {what}: {value} ({why})")]
     InvalidSetting {

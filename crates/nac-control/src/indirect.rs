@@ -205,7 +205,9 @@ impl Indirect {
     /// indirect scheme identifies links only), or no adapted link;
     /// [`ControlError::InconsistentInitialEstimate`] if an adapted link's
     /// initial estimate is not positive-definite (it is the prior);
-    /// [`ControlError::Dynamics`] for a bad bandwidth.
+    /// [`ControlError::Dynamics`] for a bad bandwidth;
+    /// [`ControlError::EstimateMismatch`] if `adaptation` was set up on a
+    /// model of another joint count.
     pub fn new(
         estimate: &Model,
         adaptation: &Adaptation,
@@ -213,6 +215,7 @@ impl Indirect {
         dt: f64,
         joints: Option<SignFunction>,
     ) -> Result<Self, ControlError> {
+        adaptation.check_estimate(estimate)?;
         let s = settings;
         let ticks_per_update = s.ticks_per_update(dt)?;
         if adaptation.adapts_joints() {

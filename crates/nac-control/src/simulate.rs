@@ -177,7 +177,9 @@ pub struct SimOutcome {
 /// [`ControlError::InvalidSetting`] if the rates are not positive or the
 /// control rate does not divide the plant rate, or the reference does not fit
 /// the model; [`ControlError::TruthMismatch`] if the plant's model and the
-/// controller's estimate have different joint counts.
+/// controller's estimate (which has the joint count of the model its
+/// adaptation was set up on, [`AdaptiveController::new`]) have different
+/// joint counts.
 pub fn simulate(
     plant: &mut Plant,
     controller: &mut AdaptiveController,

@@ -97,6 +97,7 @@ fn plants_agree<const K: usize>(integrator: Integrator, lanes: usize, seconds: f
     for (l, (p, start)) in scalar.iter().zip(&starts).enumerate() {
         let moved = p.q().iter().zip(start).map(|(q, q0)| (q - q0).abs()).fold(0.0, f64::max);
         assert!(moved > 0.1, "lane {l} moved only {moved} rad in {seconds} s");
+        assert!(p.q().iter().all(|x| x.is_finite()), "lane {l} ends at q {:?}", p.q());
         assert!(p.qd().iter().all(|x| x.abs() < 50.0), "lane {l} ends at qd {:?}", p.qd());
     }
 }

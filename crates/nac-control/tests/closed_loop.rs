@@ -439,6 +439,15 @@ fn a_truth_model_of_another_joint_count_is_refused() {
             let e = simulate(&mut plant, &mut c, &reference, &SimConfig::default()).unwrap_err();
             assert_eq!(e, mismatch);
             assert!(e.to_string().contains(&format!("has {} joints", truth.nv())), "{e}");
+            // An adaptation set up on one robot cannot drive a controller
+            // whose estimate is the other (its first tick indexed out of
+            // bounds).
+            let a = Adaptation::new(law, 1.0, estimate, &links).unwrap();
+            let e = AdaptiveController::new(ControlLaw::paper(), a.clone(), truth.clone(), 1e-3).unwrap_err();
+            assert_eq!(e, ControlError::EstimateMismatch { adaptation: estimate.nv(), estimate: truth.nv() });
+            let settings = IndirectSettings::default();
+            let e = Indirect::new(truth, &a, settings, 1e-3, None).unwrap_err();
+            assert_eq!(e, ControlError::EstimateMismatch { adaptation: estimate.nv(), estimate: truth.nv() });
         }
     }
 }

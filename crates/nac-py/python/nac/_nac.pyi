@@ -333,7 +333,10 @@ def simulate(
     """One closed-loop trial on the Rust simulator (plant ``truth`` by ABA at
     ``plant_rate``, controller at its control rate, torque held), with the
     study's metrics. ``integrator`` is ``"semi-implicit-euler"`` or
-    ``"rk4"``. Advances ``controller``. Releases the GIL."""
+    ``"rk4"``. Advances ``controller``. Releases the GIL, and ``truth`` (the
+    plant is a copy), so other threads may use that model meanwhile.
+    Raises ``ValueError`` if ``truth`` has another number of joints than the
+    controller's estimate."""
 
 @type_check_only
 class SweepReport(TypedDict):
