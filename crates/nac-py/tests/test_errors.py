@@ -83,7 +83,7 @@ def test_none_and_complex_arrays_are_type_errors(wam):
     assert np.array_equal(nac.rnea(wam, z.astype(np.float32), z, z), nac.rnea(wam, z, z, z))
 
 
-def test_negative_integers_are_value_errors_naming_the_argument(wam):
+def test_negative_integers_are_value_errors_naming_the_argument(wam, tmp_path):
     with pytest.raises(ValueError, match="body index -1 is out of range 0..7"):
         wam.link_params(-1)
     with pytest.raises(ValueError, match="body index -2 is out of range"):
@@ -92,6 +92,10 @@ def test_negative_integers_are_value_errors_naming_the_argument(wam):
         nac.AdaptiveController(wam, rounds=-1)
     with pytest.raises(ValueError, match="`record_every` is -5"):
         nac.simulate(wam, nac.AdaptiveController(wam), record_every=-5)
+    with pytest.raises(ValueError, match="`threads` is -1"):
+        nac.sweep(tmp_path / "x.toml", tmp_path / "out", threads=-1)
+    with pytest.raises(ValueError, match="`batch` is -8"):
+        nac.sweep(tmp_path / "x.toml", tmp_path / "out", batch=-8)
 
 
 def test_not_a_number_array(wam):
