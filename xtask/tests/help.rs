@@ -6,6 +6,13 @@
 use nac_experiments::paper;
 use std::process::Command;
 
+/// `paper::BUILT_IN` and `bad-prior`, in the order the commands list them.
+fn every_built_in() -> Vec<&'static str> {
+    let mut names = paper::BUILT_IN.to_vec();
+    names.push("bad-prior");
+    names
+}
+
 #[test]
 fn help_names_every_built_in_experiment() {
     let out = Command::new(env!("CARGO_BIN_EXE_xtask")).arg("help").output().unwrap();
@@ -17,9 +24,7 @@ fn help_names_every_built_in_experiment() {
         .unwrap_or_else(|| panic!("no `Built-in experiments:` paragraph:\n{help}"));
     let words: Vec<&str> =
         paragraph.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-')).filter(|w| !w.is_empty()).collect();
-    let mut names = paper::BUILT_IN.to_vec();
-    names.push("bad-prior");
-    for name in names {
+    for name in every_built_in() {
         assert!(words.contains(&name), "`{name}` missing from:\n{paragraph}");
         // `show NAME` prints it, so the name is one the commands accept.
         let show = Command::new(env!("CARGO_BIN_EXE_xtask")).args(["show", name]).output().unwrap();
@@ -37,8 +42,6 @@ fn an_unknown_experiment_is_refused_with_every_built_in_name() {
         let listed =
             err.split("built in: ").nth(1).and_then(|r| r.split(')').next()).unwrap_or_else(|| panic!("{err}"));
         let listed: Vec<&str> = listed.split(", ").collect();
-        let mut names = paper::BUILT_IN.to_vec();
-        names.push("bad-prior");
-        assert_eq!(listed, names, "{args:?}");
+        assert_eq!(listed, every_built_in(), "{args:?}");
     }
 }

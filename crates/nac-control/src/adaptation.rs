@@ -286,11 +286,6 @@ impl Adaptation {
         Ok(self)
     }
 
-    /// The joint count of the model it was set up on.
-    pub fn nv(&self) -> usize {
-        self.nv
-    }
-
     /// Whether `estimate` has the joint count of the model the adaptation
     /// was set up on (what its links and joints index).
     ///

@@ -301,8 +301,8 @@ pub(crate) fn simulate<'py>(
     let truth_model = truth.model.clone();
     // The run steps its own copy: release `truth`, so that other threads
     // can use that model (its dynamics need it mutably) while this one runs.
+    // (A copy of another joint count is refused by `nac_control::simulate`.)
     drop(truth);
-    controller.controller.adaptation().check_truth(&truth_model).map_err(value_error)?;
     let config = SimConfig {
         plant_rate: input::check_scalar("plant_rate", plant_rate, true)?,
         control_rate: controller.control_rate,
